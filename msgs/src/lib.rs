@@ -1,0 +1,1 @@
+//! vsr_msgs (under construction)
