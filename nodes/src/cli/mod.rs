@@ -1,0 +1,1 @@
+//! The offline command-line tools (`vsr eval`, `vsr terrains`, `vsr calibrate`, `vsr bench`, …).

@@ -1,0 +1,4 @@
+//! The vsr command-line tool and ROS 2 nodes: a thin shell around sim-core, optim and experiment.
+
+pub mod cli;
+pub mod node;
