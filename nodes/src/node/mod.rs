@@ -1,1 +1,16 @@
 //! The ROS 2 nodes of the suite: sim, optimiser and repertoire.
+//!
+//! Entry points (each takes the process arguments without the program name, `--ros-args …`
+//! included, and runs until SIGINT/SIGTERM or `VSR_RUN_SECS`): [`run_sim`], [`run_optimiser`],
+//! [`run_repertoire`].
+
+pub mod common;
+pub mod engine;
+pub mod optimiser;
+pub mod repertoire;
+pub mod sim;
+pub mod store;
+
+pub use optimiser::run_optimiser;
+pub use repertoire::run_repertoire;
+pub use sim::run_sim;

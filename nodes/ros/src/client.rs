@@ -1,0 +1,77 @@
+//! Service calls with timeouts (ros2-client has none).
+
+use std::time::Duration;
+
+use ros2_client::{Client, Message, Node};
+
+/// Why a call failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CallError {
+    /// No server matched in time.
+    #[error("service {service} not available after {waited:?} (is the node running, on this ROS_DOMAIN_ID, with the same RMW_IMPLEMENTATION?)")]
+    NoService {
+        /// Service name.
+        service: String,
+        /// How long we waited.
+        waited: Duration,
+    },
+    /// The reply did not come in time.
+    #[error("service {service}: no reply within {waited:?}")]
+    Timeout {
+        /// Service name.
+        service: String,
+        /// How long we waited.
+        waited: Duration,
+    },
+    /// Sending or receiving failed.
+    #[error("service {service}: {reason}")]
+    Failed {
+        /// Service name.
+        service: String,
+        /// What failed.
+        reason: String,
+    },
+}
+
+/// Waits until the server's request reader and reply writer are matched (needs a running Spinner).
+pub async fn wait_for_service<Req, Resp>(
+    client: &Client<Req, Resp>,
+    node: &Node,
+    service: &str,
+    timeout: Duration,
+) -> Result<(), CallError>
+where
+    Req: Message + 'static,
+    Resp: Message + 'static,
+{
+    tokio::time::timeout(timeout, client.wait_for_service(node))
+        .await
+        .map_err(|_| CallError::NoService {
+            service: service.to_string(),
+            waited: timeout,
+        })
+}
+
+/// Sends one request and waits at most `timeout` for its reply.
+pub async fn call<Req, Resp>(
+    client: &Client<Req, Resp>,
+    service: &str,
+    request: Req,
+    timeout: Duration,
+) -> Result<Resp, CallError>
+where
+    Req: Message + 'static,
+    Resp: Message + 'static,
+{
+    match tokio::time::timeout(timeout, client.async_call_service(request)).await {
+        Err(_) => Err(CallError::Timeout {
+            service: service.to_string(),
+            waited: timeout,
+        }),
+        Ok(Err(e)) => Err(CallError::Failed {
+            service: service.to_string(),
+            reason: format!("{e:?}"),
+        }),
+        Ok(Ok(r)) => Ok(r),
+    }
+}

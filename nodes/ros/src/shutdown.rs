@@ -1,0 +1,121 @@
+//! Graceful shutdown on SIGINT/SIGTERM, or after a bounded run time.
+
+use std::time::Duration;
+
+use tokio::sync::watch;
+
+/// Why the node stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// SIGINT.
+    Interrupt,
+    /// SIGTERM.
+    Terminate,
+    /// The run time limit (`VSR_RUN_SECS` or a parameter) passed.
+    TimeLimit,
+    /// Asked to stop from inside.
+    Requested,
+}
+
+/// A cloneable "stop now" flag that tasks can await.
+#[derive(Clone)]
+pub struct Shutdown {
+    tx: watch::Sender<bool>,
+    rx: watch::Receiver<bool>,
+}
+
+impl Default for Shutdown {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Shutdown {
+    /// A new, not yet triggered flag.
+    pub fn new() -> Self {
+        let (tx, rx) = watch::channel(false);
+        Self { tx, rx }
+    }
+
+    /// Triggers it.
+    pub fn trigger(&self) {
+        let _ = self.tx.send(true);
+    }
+
+    /// True once triggered.
+    pub fn is_triggered(&self) -> bool {
+        *self.rx.borrow()
+    }
+
+    /// Resolves when triggered.
+    pub async fn wait(&self) {
+        let mut rx = self.rx.clone();
+        while !*rx.borrow_and_update() {
+            if rx.changed().await.is_err() {
+                return;
+            }
+        }
+    }
+}
+
+/// `VSR_RUN_SECS` as a duration (used by tests so every node exits by itself).
+pub fn run_limit_from_env() -> Option<Duration> {
+    std::env::var("VSR_RUN_SECS")
+        .ok()
+        .and_then(|s| s.trim().parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .map(Duration::from_secs_f64)
+}
+
+/// Waits for SIGINT, SIGTERM, the time limit or `shutdown` and then triggers `shutdown`.
+pub async fn wait_for_stop(shutdown: &Shutdown, limit: Option<Duration>) -> StopReason {
+    let limit_fut = async {
+        match limit {
+            Some(d) => tokio::time::sleep(d).await,
+            None => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(e) => {
+                tracing::warn!("cannot install SIGTERM handler: {e}");
+                std::future::pending::<()>().await
+            }
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    let reason = tokio::select! {
+        r = tokio::signal::ctrl_c() => match r {
+            Ok(()) => StopReason::Interrupt,
+            Err(_) => { std::future::pending::<()>().await; StopReason::Interrupt }
+        },
+        _ = term => StopReason::Terminate,
+        _ = limit_fut => StopReason::TimeLimit,
+        _ = shutdown.wait() => StopReason::Requested,
+    };
+    shutdown.trigger();
+    reason
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn time_limit_and_trigger() {
+        let s = Shutdown::new();
+        let r = wait_for_stop(&s, Some(Duration::from_millis(20))).await;
+        assert_eq!(r, StopReason::TimeLimit);
+        assert!(s.is_triggered());
+        s.wait().await;
+        let s2 = Shutdown::new();
+        let s3 = s2.clone();
+        tokio::spawn(async move { s3.trigger() });
+        assert_eq!(wait_for_stop(&s2, None).await, StopReason::Requested);
+    }
+}

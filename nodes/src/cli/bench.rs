@@ -1,0 +1,107 @@
+//! `vsr bench`: evaluations per second per core on each paper terrain.
+//!
+//! Each terrain evaluates the same random genomes one after another on one thread, so the figure is
+//! per core. The machine is shared and noisy, so the table also gives every terrain's cost as a ratio
+//! to flat ground measured in the same run; `cargo bench -p sim-core` gives the statistically
+//! careful numbers.
+
+use std::io::Write;
+use std::time::Instant;
+
+use clap::Args;
+use sim_core::{evaluate, EvalConfig, Terrain, PAPER_TERRAINS};
+
+use super::error::{CliError, CliResult};
+use super::input;
+use super::sample::uniform_genomes;
+
+/// Arguments of `vsr bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Evaluations per terrain.
+    #[arg(long, default_value_t = 60)]
+    pub evaluations: usize,
+    /// Seed of the random genomes.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Episode length in simulated seconds.
+    #[arg(long, default_value_t = 25.0, allow_hyphen_values = true)]
+    pub duration: f64,
+    /// Only these terrains (comma-separated specs); default: the six paper terrains.
+    #[arg(long, value_delimiter = ',')]
+    pub terrains: Vec<String>,
+    /// One JSON object a line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Run `vsr bench`.
+pub fn run(args: &BenchArgs) -> CliResult {
+    if args.evaluations == 0 {
+        return Err(CliError::input("--evaluations must be at least 1"));
+    }
+    let cfg = EvalConfig {
+        duration_s: input::duration(args.duration)?,
+        ..EvalConfig::default()
+    };
+    let names: Vec<String> = if args.terrains.is_empty() {
+        PAPER_TERRAINS.iter().map(|s| s.to_string()).collect()
+    } else {
+        args.terrains.clone()
+    };
+    let terrains = names
+        .iter()
+        .map(|n| input::terrain(Some(n), None))
+        .collect::<CliResult<Vec<Terrain>>>()?;
+    let genomes = uniform_genomes(args.evaluations, &cfg.shape, args.seed)?;
+
+    let mut out = std::io::stdout().lock();
+    if !args.json {
+        writeln!(
+            out,
+            "{} evaluations of {} s per terrain, one thread",
+            args.evaluations, cfg.duration_s
+        )?;
+        writeln!(
+            out,
+            "{:>14} {:>12} {:>14} {:>10} {:>8}",
+            "terrain", "ms/eval", "evals/s/core", "× first", "errors"
+        )?;
+    }
+    let mut first_ms = None;
+    for terrain in &terrains {
+        let start = Instant::now();
+        let mut errors = 0usize;
+        let mut checksum = 0.0;
+        for g in &genomes {
+            match evaluate(g, terrain, &cfg) {
+                Ok(ev) => checksum += ev.fitness,
+                Err(_) => errors += 1,
+            }
+        }
+        let ms = start.elapsed().as_secs_f64() * 1e3 / genomes.len() as f64;
+        let base = *first_ms.get_or_insert(ms);
+        if args.json {
+            let line = serde_json::json!({
+                "terrain": terrain.name(),
+                "ms_per_eval": ms,
+                "evals_per_s_per_core": 1e3 / ms,
+                "ratio_to_first": ms / base,
+                "errors": errors,
+                "mean_fitness": checksum / genomes.len() as f64,
+            });
+            writeln!(out, "{line}")?;
+        } else {
+            writeln!(
+                out,
+                "{:>14} {:>12.3} {:>14.1} {:>10.2} {:>8}",
+                terrain.name(),
+                ms,
+                1e3 / ms,
+                ms / base,
+                errors
+            )?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,55 @@
+//! How the CLI reports failure: one line on stderr and a meaningful exit code.
+
+use std::fmt;
+
+/// A failure of a `vsr` command.
+///
+/// `Input` is the user's fault (a bad flag value, a malformed file): exit code 2, as clap uses for
+/// usage errors. `Runtime` is everything else (I/O, an unstable simulation): exit code 1.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input: the message names the problem.
+    Input(String),
+    /// The command failed while running.
+    Runtime(anyhow::Error),
+}
+
+impl CliError {
+    /// The process exit code for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Runtime(_) => 1,
+        }
+    }
+
+    /// A bad-input error from anything printable.
+    pub fn input(msg: impl fmt::Display) -> Self {
+        CliError::Input(msg.to_string())
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Input(m) => write!(f, "{m}"),
+            // `{:#}` prints the whole context chain on one line.
+            CliError::Runtime(e) => write!(f, "{e:#}"),
+        }
+    }
+}
+
+impl From<anyhow::Error> for CliError {
+    fn from(e: anyhow::Error) -> Self {
+        CliError::Runtime(e)
+    }
+}
+
+impl From<std::io::Error> for CliError {
+    fn from(e: std::io::Error) -> Self {
+        CliError::Runtime(e.into())
+    }
+}
+
+/// Result of a CLI command.
+pub type CliResult<T = ()> = Result<T, CliError>;

@@ -1,0 +1,84 @@
+//! `vsr experiment`: the paper's protocol from a TOML config, with a progress bar.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use experiment::{ExperimentConfig, Progress};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::error::{CliError, CliResult};
+use super::input;
+
+/// Arguments of `vsr experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// The experiment's TOML config (see `experiments/paper.toml`, `experiments/quick.toml`).
+    #[arg(long, value_name = "FILE")]
+    pub config: PathBuf,
+    /// Results folder (default: `results/<name>`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Continue an interrupted run in the same folder: finished runs are kept.
+    #[arg(long)]
+    pub resume: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// An indicatif bar over evaluations.
+struct Bar(ProgressBar);
+
+impl Progress for Bar {
+    fn set_total(&self, total: u64) {
+        self.0.set_length(total);
+    }
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
+    fn message(&self, msg: &str) {
+        self.0.println(msg);
+    }
+}
+
+/// Run `vsr experiment`.
+pub fn run(args: &ExperimentArgs) -> CliResult {
+    let text = std::fs::read_to_string(&args.config).map_err(|e| {
+        CliError::input(format!("cannot read config {}: {e}", args.config.display()))
+    })?;
+    let config = ExperimentConfig::from_toml(&text)
+        .map_err(|e| CliError::input(format!("config {}: {e}", args.config.display())))?;
+    let resolved = config
+        .validate()
+        .map_err(|e| CliError::input(format!("config {}: {e}", args.config.display())))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&resolved.config.name));
+    let pool = input::thread_pool(args.threads)?;
+
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} evaluations ({per_sec}, eta {eta})",
+        )
+        .map_err(anyhow::Error::from)?
+        .progress_chars("=> "),
+    );
+    let progress = Bar(bar);
+    let ex = pool
+        .install(|| experiment::run(&resolved, &out, args.resume, &progress))
+        .map_err(anyhow::Error::from)?;
+    progress.0.finish_and_clear();
+    println!(
+        "{} runs ({} resumed), {} evaluations in {:.1} s ({:.0} evaluations/s); results in {}",
+        ex.records.len(),
+        ex.resumed,
+        ex.evaluations,
+        ex.wall_s,
+        ex.evaluations as f64 / ex.wall_s.max(1e-9),
+        out.display()
+    );
+    println!("report: {}", out.join("report.md").display());
+    Ok(())
+}

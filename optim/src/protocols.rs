@@ -1,0 +1,113 @@
+//! The comparison protocols of OPTIM-REFERENCE (run_cma.py, run_qd.py), shared by the tests,
+//! the `reference` example and the benchmarks, so every figure can be re-measured.
+
+use crate::archive::{ArchiveStats, CellRule, GridArchive};
+use crate::benchmarks::{arm, rastrigin, rosenbrock, sphere, ARM_BOUNDS};
+use crate::cma_me::{CmaMe, CmaMeConfig};
+use crate::cmaes::{CmaEs, CmaEsConfig, Termination};
+use crate::map_elites::{MapElites, MapElitesConfig, Variation};
+use crate::optimizer::{Evaluated, Optimizer};
+
+/// Outcome of one CMA-ES protocol run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CmaRun {
+    /// Best f < 1e-8 reached.
+    pub success: bool,
+    /// Evaluations (whole generations, summed over restarts).
+    pub evals: u64,
+    /// IPOP restarts used.
+    pub restarts: usize,
+    /// Best f found.
+    pub best: f64,
+}
+
+/// run_cma.py: minimise `func` ("sphere", "rosenbrock", "rastrigin") in `n` dimensions from
+/// `x0 = 3·1`, `σ0 = 2`, λ0 = `lambda` (None = default), IPOP up to 9 restarts with λ doubled,
+/// 2e5 evaluations in total, success when the best f < 1e-8.
+pub fn cma_protocol(func: &str, n: usize, lambda: Option<usize>, seed: u64) -> CmaRun {
+    let fun: fn(&[f64]) -> f64 = match func {
+        "sphere" => sphere,
+        "rosenbrock" => rosenbrock,
+        "rastrigin" => rastrigin,
+        _ => panic!("unknown function {func}"),
+    };
+    let cfg = CmaEsConfig {
+        lambda,
+        ipop_restarts: 9,
+        termination: Termination {
+            target: Some(1e-8),
+            ..Termination::default()
+        },
+        ..CmaEsConfig::new(vec![3.0; n], 2.0, 200_000)
+    };
+    let mut es = CmaEs::new(cfg, seed).expect("valid config");
+    while !es.is_done() {
+        let xs = es.ask().expect("not done");
+        let rs: Vec<Evaluated> = xs.iter().map(|x| Evaluated::new(fun(x), vec![])).collect();
+        es.tell(&rs).expect("valid results");
+    }
+    let best = es.best().map_or(f64::INFINITY, |b| b.1);
+    CmaRun {
+        success: best < 1e-8,
+        evals: es.evaluations(),
+        restarts: es.restarts(),
+        best,
+    }
+}
+
+/// Which QD algorithm [`qd_arm_protocol`] runs (OPTIM-REFERENCE §4.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QdAlgo {
+    /// MAP-Elites with qdpy's default variation.
+    QdpyMe,
+    /// MAP-Elites with pyribs' Gaussian emitter (σ = 0.1).
+    GaussianMe,
+    /// pyribs-style CMA-ME (x0 = 0.5·1, σ0 = 0.1, 2imp, filter, no_improvement).
+    CmaMe,
+}
+
+/// run_qd.py on ARM-5: `bins × bins` grid (qdpy cell rule), batch 20, stats at each of
+/// `checkpoints` (evaluation counts, ascending; the last is the budget).
+pub fn qd_arm_protocol(algo: QdAlgo, bins: usize, seed: u64, checkpoints: &[u64]) -> Vec<ArchiveStats> {
+    let n = 5;
+    let budget = *checkpoints.last().expect("at least one checkpoint");
+    let archive = GridArchive::new(&[bins, bins], &ARM_BOUNDS, CellRule::Qdpy).expect("valid grid");
+    let mut opt: Box<dyn Optimizer> = match algo {
+        QdAlgo::QdpyMe | QdAlgo::GaussianMe => {
+            let variation = if algo == QdAlgo::QdpyMe {
+                Variation::QDPY_DEFAULT
+            } else {
+                Variation::Gaussian { sigma: 0.1 }
+            };
+            let cfg = MapElitesConfig {
+                bounds: vec![(0.0, 1.0); n],
+                batch_size: 20,
+                budget,
+                variation,
+            };
+            Box::new(MapElites::new(cfg, archive, seed).expect("valid config"))
+        }
+        QdAlgo::CmaMe => {
+            let cfg = CmaMeConfig::pyribs_default(vec![(0.0, 1.0); n], 0.1, budget);
+            Box::new(CmaMe::new(cfg, archive, seed).expect("valid config"))
+        }
+    };
+    let mut out = Vec::new();
+    let mut next = 0;
+    while !opt.is_done() {
+        let xs = opt.ask().expect("not done");
+        let rs: Vec<Evaluated> = xs
+            .iter()
+            .map(|x| {
+                let (f, d) = arm(x);
+                Evaluated::new(f, d.to_vec())
+            })
+            .collect();
+        opt.tell(&rs).expect("valid results");
+        while next < checkpoints.len() && opt.evaluations() >= checkpoints[next] {
+            out.push(opt.archive().expect("QD algorithm").stats(0.0));
+            next += 1;
+        }
+    }
+    out
+}
