@@ -73,7 +73,10 @@ fn qd_batches(c: &mut Criterion) {
         }));
     };
     let grid = GridArchive::new(&[100, 100], &ARM_BOUNDS, CellRule::Qdpy).unwrap();
-    let cfg = MapElitesConfig { budget: u64::MAX, ..MapElitesConfig::paper(5) };
+    let cfg = MapElitesConfig {
+        budget: u64::MAX,
+        ..MapElitesConfig::paper(5)
+    };
     let mut me = MapElites::new(cfg, grid.clone(), 1).unwrap();
     let mut rs = Vec::new();
     for _ in 0..500 {

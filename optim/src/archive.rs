@@ -31,7 +31,7 @@ pub const MAX_CELLS: usize = 1 << 28;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum CellRule {
     /// qdpy's `Grid`: `k = int((d − lo) / ((hi − lo) / bins))`, `d = hi → bins − 1`
-    /// (so 0.3 on a 10-bin [0,1] axis goes to cell 2, because 0.3/0.1 = 2.9999999999999996).
+    /// (so 0.3 on a 10-bin `[0, 1]` axis goes to cell 2, because 0.3/0.1 = 2.9999999999999996).
     /// Out-of-range values are clipped into the edge cells (qdpy would reject them).
     #[default]
     Qdpy,
@@ -288,7 +288,9 @@ impl PartialEq for GridArchive {
 
 fn genome_key(g: &[f64]) -> Vec<u64> {
     // +0.0 and -0.0 compare equal in qdpy (Python float equality): normalise.
-    g.iter().map(|&x| if x == 0.0 { 0 } else { x.to_bits() }).collect()
+    g.iter()
+        .map(|&x| if x == 0.0 { 0 } else { x.to_bits() })
+        .collect()
 }
 
 impl GridArchive {
@@ -723,7 +725,10 @@ mod tests {
         assert_eq!(r.index(1.5, 0.0, 1.0, 10), 9);
         assert_eq!(r.index(-0.5, 0.0, 1.0, 10), 0);
         let p = CellRule::Pyribs;
-        assert_eq!(p.index(f64::from_bits(0.5f64.to_bits() - 1), 0.0, 1.0, 10), 5);
+        assert_eq!(
+            p.index(f64::from_bits(0.5f64.to_bits() - 1), 0.0, 1.0, 10),
+            5
+        );
         assert_eq!(p.index(0.49999995, 0.0, 1.0, 10), 5);
         assert_eq!(p.index(-3.0, 0.0, 1.0, 10), 0);
         assert_eq!(CellRule::Floor.index(0.3, 0.0, 1.0, 10), 3);
@@ -736,8 +741,14 @@ mod tests {
             a.add(&[0.1, 0.2], 0.5, &[0.15, 0.95], 1).unwrap(),
             AddOutcome::New { cell: 19 }
         );
-        assert!(!a.add(&[0.3, 0.2], 0.5, &[0.15, 0.95], 2).unwrap().is_added());
-        assert!(a.add(&[0.3, 0.2], 0.6, &[0.15, 0.95], 3).unwrap().is_added());
+        assert!(!a
+            .add(&[0.3, 0.2], 0.5, &[0.15, 0.95], 2)
+            .unwrap()
+            .is_added());
+        assert!(a
+            .add(&[0.3, 0.2], 0.6, &[0.15, 0.95], 3)
+            .unwrap()
+            .is_added());
         let before = a.clone();
         assert!(a.add(&[0.3], 0.6, &[0.1, 0.1], 4).is_err());
         assert!(a.add(&[0.3, 0.1], f64::NAN, &[0.1, 0.1], 4).is_err());

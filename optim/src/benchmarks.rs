@@ -75,7 +75,13 @@ pub fn sphere_proj(x: &[f64]) -> (f64, [f64; 2]) {
     let worst = w * w * n as f64;
     let raw: f64 = x.iter().map(|v| (v - s) * (v - s)).sum();
     let f = (raw - worst) / (0.0 - worst) * 100.0;
-    let clip = |v: f64| if (-5.12..=5.12).contains(&v) { v } else { 5.12 / v };
+    let clip = |v: f64| {
+        if (-5.12..=5.12).contains(&v) {
+            v
+        } else {
+            5.12 / v
+        }
+    };
     let d1: f64 = x[..n / 2].iter().map(|&v| clip(v)).sum();
     let d2: f64 = x[n / 2..].iter().map(|&v| clip(v)).sum();
     (f, [d1, d2])

@@ -15,12 +15,13 @@
 //! `σ·√max eig < 1e-11`, or flat ranking).
 
 use crate::archive::{AddOutcome, GridArchive};
-use crate::linalg::sym_eigen;
+use crate::linalg::{sym_eigen, sym_eigen_warm};
 use crate::optimizer::{validate_box, validate_results, Evaluated, OptimError, Optimizer};
 use crate::rng::Rng;
+use serde::{Deserialize, Serialize};
 
 /// How an emitter ranks its solutions (pyribs rankers).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Ranker {
     /// pyribs "2imp": by add status (new > improved > not added), then by improvement value.
     #[default]
@@ -30,7 +31,7 @@ pub enum Ranker {
 }
 
 /// How many ranked solutions become parents.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Selection {
     /// pyribs "filter": the solutions that entered the archive.
     #[default]
@@ -40,7 +41,7 @@ pub enum Selection {
 }
 
 /// When an emitter restarts (besides its ES stop criteria).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum RestartRule {
     /// pyribs "no_improvement": when no solution of the batch entered the archive.
     #[default]
@@ -52,7 +53,7 @@ pub enum RestartRule {
 }
 
 /// Which covariance update the emitters' CMA-ES uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum EsVariant {
     /// Exactly pyribs' `CMAEvolutionStrategy.tell` (≤ 0.12): the rank-one path is accumulated
     /// from the unnormalised mean shift `m' − m` and enters C as `c1²·pc·pcᵀ`, so the rank-one
@@ -64,7 +65,7 @@ pub enum EsVariant {
 }
 
 /// Configuration of [`CmaMe`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CmaMeConfig {
     /// Initial mean of every emitter (genome length = `x0.len()`); ARM reference: `0.5·1`.
     pub x0: Vec<f64>,
@@ -108,7 +109,8 @@ impl CmaMeConfig {
 
     /// Check every field.
     pub fn validate(&self) -> Result<(), OptimError> {
-        let bad = |field: &'static str, reason: String| Err(OptimError::InvalidConfig { field, reason });
+        let bad =
+            |field: &'static str, reason: String| Err(OptimError::InvalidConfig { field, reason });
         if self.x0.is_empty() {
             return bad("x0", "genome must have at least one gene".into());
         }
@@ -116,10 +118,16 @@ impl CmaMeConfig {
             return bad("x0", "must be finite".into());
         }
         if !(self.sigma0.is_finite() && self.sigma0 > 0.0) {
-            return bad("sigma0", format!("must be finite and > 0, got {}", self.sigma0));
+            return bad(
+                "sigma0",
+                format!("must be finite and > 0, got {}", self.sigma0),
+            );
         }
         if self.batch_size < 2 {
-            return bad("batch_size", format!("must be >= 2, got {}", self.batch_size));
+            return bad(
+                "batch_size",
+                format!("must be >= 2, got {}", self.batch_size),
+            );
         }
         if self.emitters == 0 {
             return bad("emitters", "must be > 0".into());
@@ -132,7 +140,12 @@ impl CmaMeConfig {
         }
         if let Some(b) = &self.bounds {
             validate_box("bounds", b, self.x0.len())?;
-            if self.x0.iter().zip(b).any(|(&x, &(lo, hi))| x < lo || x > hi) {
+            if self
+                .x0
+                .iter()
+                .zip(b)
+                .any(|(&x, &(lo, hi))| x < lo || x > hi)
+            {
                 return bad("x0", "outside the bounds".into());
             }
         }
@@ -160,6 +173,7 @@ struct EmitterEs {
     lazy_gap: f64,
     itrs: u64,
     restarts: u64,
+    eigen_count: u64,
 }
 
 struct Params {
@@ -216,6 +230,7 @@ impl EmitterEs {
             lazy_gap,
             itrs: 0,
             restarts: 0,
+            eigen_count: 0,
         };
         es.reset(x0);
         es
@@ -244,7 +259,14 @@ impl EmitterEs {
             return;
         }
         let n = self.n;
-        let (eig, b) = sym_eigen(&self.c, n);
+        // warm start from the previous basis; a cold decomposition every 64th time keeps the
+        // basis orthonormal to machine precision
+        self.eigen_count += 1;
+        let (eig, b) = if self.eigen_count & 63 == 0 {
+            sym_eigen(&self.c, n)
+        } else {
+            sym_eigen_warm(&self.c, n, &self.b)
+        };
         self.eig = eig.into_iter().map(|e| e.max(1e-20)).collect();
         self.b = b;
         for i in 0..n {
@@ -307,7 +329,12 @@ impl EmitterEs {
             }
         }
         self.mean = mean;
-        let y: Vec<f64> = self.mean.iter().zip(&old_mean).map(|(a, b)| a - b).collect();
+        let y: Vec<f64> = self
+            .mean
+            .iter()
+            .zip(&old_mean)
+            .map(|(a, b)| a - b)
+            .collect();
         let mut z = vec![0.0; n];
         for (i, zi) in z.iter_mut().enumerate() {
             let row = &self.inv_sqrt[i * n..(i + 1) * n];
@@ -480,7 +507,9 @@ impl Optimizer for CmaMe {
                 .archive
                 .add(x, r.fitness, &r.descriptor, self.evaluations)
                 .expect("validated input cannot fail");
-            debug_assert!(!matches!(out, AddOutcome::Duplicate { .. }) || self.archive.rejects_duplicates());
+            debug_assert!(
+                !matches!(out, AddOutcome::Duplicate { .. }) || self.archive.rejects_duplicates()
+            );
             if self.best.as_ref().is_none_or(|(_, f)| r.fitness > *f) {
                 self.best = Some((x.clone(), r.fitness));
             }
@@ -492,9 +521,9 @@ impl Optimizer for CmaMe {
             let va = &value[range.clone()];
             let mut order: Vec<usize> = (0..bs).collect();
             match self.cfg.ranker {
-                Ranker::TwoStageImprovement => order.sort_by(|&a, &b| {
-                    st[b].total_cmp(&st[a]).then(va[b].total_cmp(&va[a]))
-                }),
+                Ranker::TwoStageImprovement => {
+                    order.sort_by(|&a, &b| st[b].total_cmp(&st[a]).then(va[b].total_cmp(&va[a])))
+                }
                 Ranker::Improvement => order.sort_by(|&a, &b| va[b].total_cmp(&va[a])),
             }
             let new_sols = st.iter().filter(|&&s| s > 0.0).count();

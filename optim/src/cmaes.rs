@@ -19,15 +19,16 @@
 //! * [`Direction::Maximize`] negates fitness internally; everything reported (best, history)
 //!   is in the caller's sense.
 
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
 use crate::archive::GridArchive;
-use crate::linalg::sym_eigen;
+use crate::linalg::{sym_eigen, sym_eigen_warm};
 use crate::optimizer::{validate_box, validate_results, Evaluated, OptimError, Optimizer};
 use crate::rng::Rng;
 
 /// Whether smaller or greater fitness is better.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Direction {
     /// Minimise (pycma's convention).
     #[default]
@@ -47,7 +48,7 @@ impl Direction {
 }
 
 /// How samples are kept inside the box bounds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum BoundaryHandling {
     /// Redraw an infeasible sample up to `max_tries` times, then clip (pyribs, `cmaes`).
     Resample {
@@ -65,7 +66,7 @@ impl Default for BoundaryHandling {
 }
 
 /// Termination criteria (pycma's defaults; `0`/`None`/`false` disables one).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Termination {
     /// Stop when the range of the current and recent best fitnesses is below this (1e-11).
     pub tol_fun: f64,
@@ -127,7 +128,7 @@ impl Default for Termination {
 }
 
 /// Why a (re)start of CMA-ES stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum StopReason {
     /// Evaluation budget spent (never restarted).
     MaxEvaluations,
@@ -154,7 +155,7 @@ pub enum StopReason {
 }
 
 /// Default strategy parameters of CMA-ES for dimension `n` and population `λ` (pycma 4.x).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StrategyParams {
     /// Dimension.
     pub n: usize,
@@ -203,8 +204,9 @@ impl StrategyParams {
             w[mu..].iter_mut().for_each(|x| *x /= -sneg);
         }
         let c1 = 2.0 * (lam / 6.0).min(1.0) / ((nf + 1.3).powi(2) + mueff);
-        let cmu = (1.0 - c1)
-            .min(2.0 * (0.25 + mueff + 1.0 / mueff - 2.0) / ((nf + 2.0).powi(2) + 2.0 * mueff / 2.0));
+        let cmu = (1.0 - c1).min(
+            2.0 * (0.25 + mueff + 1.0 / mueff - 2.0) / ((nf + 2.0).powi(2) + 2.0 * mueff / 2.0),
+        );
         // finalize_negative_weights(n, c1, cmu)
         if *w.last().unwrap() < 0.0 {
             let set_sum = |w: &mut [f64], value: f64| {
@@ -257,7 +259,7 @@ impl StrategyParams {
 }
 
 /// Configuration of [`CmaEs`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CmaEsConfig {
     /// Dimension.
     pub n: usize,
@@ -317,7 +319,8 @@ impl CmaEsConfig {
 
     /// Check every field.
     pub fn validate(&self) -> Result<(), OptimError> {
-        let bad = |field: &'static str, reason: String| Err(OptimError::InvalidConfig { field, reason });
+        let bad =
+            |field: &'static str, reason: String| Err(OptimError::InvalidConfig { field, reason });
         if self.n == 0 {
             return bad("n", "must be > 0".into());
         }
@@ -328,7 +331,10 @@ impl CmaEsConfig {
             return bad("x0", "must be finite".into());
         }
         if !(self.sigma0.is_finite() && self.sigma0 > 0.0) {
-            return bad("sigma0", format!("must be finite and > 0, got {}", self.sigma0));
+            return bad(
+                "sigma0",
+                format!("must be finite and > 0, got {}", self.sigma0),
+            );
         }
         if let Some(l) = self.lambda {
             if l < 2 {
@@ -339,7 +345,10 @@ impl CmaEsConfig {
             return bad("max_evaluations", "must be > 0".into());
         }
         if !(self.ipop_factor.is_finite() && self.ipop_factor >= 1.0) {
-            return bad("ipop_factor", format!("must be >= 1, got {}", self.ipop_factor));
+            return bad(
+                "ipop_factor",
+                format!("must be >= 1, got {}", self.ipop_factor),
+            );
         }
         if let Some(b) = &self.bounds {
             validate_box("bounds", b, self.n)?;
@@ -374,6 +383,7 @@ struct State {
     stag_best: Vec<f64>,
     stag_median: Vec<f64>,
     flat_count: u32,
+    eigen_count: u64,
 }
 
 impl State {
@@ -404,12 +414,20 @@ impl State {
             stag_best: Vec::new(),
             stag_median: Vec::new(),
             flat_count: 0,
+            eigen_count: 0,
         }
     }
 
     fn update_eigen(&mut self) {
         let n = self.p.n;
-        let (eig, b) = sym_eigen(&self.c, n);
+        // warm start from the previous basis; a cold decomposition every 64th time keeps the
+        // basis orthonormal to machine precision
+        self.eigen_count += 1;
+        let (eig, b) = if self.eigen_count & 63 == 0 {
+            sym_eigen(&self.c, n)
+        } else {
+            sym_eigen_warm(&self.c, n, &self.b)
+        };
         self.d = eig.iter().map(|&e| e.max(1e-300).sqrt()).collect();
         self.b = b;
         for i in 0..n {
@@ -422,6 +440,17 @@ impl State {
             }
         }
         self.evals_at_eigen = self.evals;
+        // σ and the scale of C are redundant. Long flat-fitness phases (σ boosted, C shrinking)
+        // can drift them apart until σ overflows; move the scale back into σ (this does not
+        // change the sampling distribution N(m, σ²C)).
+        let s = self.d.iter().cloned().fold(0.0, f64::max);
+        if s > 1e8 || (s < 1e-8 && s > 0.0) {
+            self.sigma *= s;
+            self.c.iter_mut().for_each(|v| *v /= s * s);
+            self.d.iter_mut().for_each(|v| *v /= s);
+            self.inv_sqrt.iter_mut().for_each(|v| *v *= s);
+            self.pc.iter_mut().for_each(|v| *v /= s);
+        }
     }
 
     fn inv_sqrt_times(&self, y: &[f64], out: &mut [f64]) {
@@ -453,7 +482,9 @@ impl CmaEs {
     /// A new run seeded by `seed`.
     pub fn new(cfg: CmaEsConfig, seed: u64) -> Result<Self, OptimError> {
         cfg.validate()?;
-        let lambda0 = cfg.lambda.unwrap_or_else(|| StrategyParams::default_lambda(cfg.n));
+        let lambda0 = cfg
+            .lambda
+            .unwrap_or_else(|| StrategyParams::default_lambda(cfg.n));
         let st = State::new(cfg.n, lambda0, &cfg.x0, cfg.sigma0);
         Ok(CmaEs {
             cfg,
@@ -611,9 +642,7 @@ impl CmaEs {
             return Some(StopReason::TolFunHist);
         }
         if t.tol_x > 0.0
-            && (0..n).all(|i| {
-                st.sigma * st.pc[i].abs().max(st.c[i * n + i].sqrt()) < t.tol_x
-            })
+            && (0..n).all(|i| st.sigma * st.pc[i].abs().max(st.c[i * n + i].sqrt()) < t.tol_x)
         {
             return Some(StopReason::TolX);
         }
@@ -723,7 +752,13 @@ impl Optimizer for CmaEs {
         // y_i = (x_i - m)/sigma in ranked order
         let ys: Vec<Vec<f64>> = idx
             .iter()
-            .map(|&i| xs[i].iter().zip(&st.mean).map(|(x, m)| (x - m) / sigma).collect())
+            .map(|&i| {
+                xs[i]
+                    .iter()
+                    .zip(&st.mean)
+                    .map(|(x, m)| (x - m) / sigma)
+                    .collect()
+            })
             .collect();
         let mut yw = vec![0.0; n];
         for (w, y) in p.weights[..p.mu].iter().zip(&ys) {
@@ -741,10 +776,9 @@ impl Optimizer for CmaEs {
             st.ps[k] = (1.0 - p.cs) * st.ps[k] + csn * zw[k];
         }
         let ps2: f64 = st.ps.iter().map(|v| v * v).sum();
-        let hsig = ps2 / (1.0 - (1.0 - p.cs).powi(2 * st.generation.min(1 << 30) as i32))
-            / n as f64
-            - 1.0
-            < 1.0 + 4.0 / (n as f64 + 1.0);
+        let hsig =
+            ps2 / (1.0 - (1.0 - p.cs).powi(2 * st.generation.min(1 << 30) as i32)) / n as f64 - 1.0
+                < 1.0 + 4.0 / (n as f64 + 1.0);
         let hs = if hsig { 1.0 } else { 0.0 };
         let ccn = (p.cc * (2.0 - p.cc) * p.mueff).sqrt();
         for k in 0..n {

@@ -15,6 +15,8 @@
 //! results back; optim never evaluates, spawns threads or touches files. Every run is
 //! reproducible from a `u64` seed (ChaCha8, no global RNG) and bit-identical on rerun.
 #![warn(missing_docs)]
+// Dense numeric kernels read more clearly with index loops.
+#![allow(clippy::needless_range_loop)]
 
 pub mod archive;
 pub mod benchmarks;

@@ -15,9 +15,10 @@
 use crate::archive::GridArchive;
 use crate::optimizer::{validate_box, validate_results, Evaluated, OptimError, Optimizer};
 use crate::rng::Rng;
+use serde::{Deserialize, Serialize};
 
 /// How MAP-Elites produces new genomes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Variation {
     /// qdpy `RandomSearchMutPolyBounded`: uniform with probability `init_pb`, else a random
     /// elite with polynomial bounded mutation (per-gene probability `mut_pb`, index `eta`).
@@ -52,7 +53,7 @@ impl Default for Variation {
 }
 
 /// Configuration of [`MapElites`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapElitesConfig {
     /// Genome box, one `(lo, hi)` per gene (the paper: `[0, 1]ⁿ`).
     pub bounds: Vec<(f64, f64)>,
@@ -230,7 +231,12 @@ impl MapElites {
                     return self.uniform_genome();
                 }
                 let i = self.rng.below(self.archive.len());
-                let mut g = self.archive.elite_at(i).expect("index < len").genome.clone();
+                let mut g = self
+                    .archive
+                    .elite_at(i)
+                    .expect("index < len")
+                    .genome
+                    .clone();
                 for (x, &(lo, hi)) in g.iter_mut().zip(&self.cfg.bounds) {
                     if self.rng.uniform() < mut_pb {
                         let u = self.rng.uniform();
@@ -241,7 +247,12 @@ impl MapElites {
             }
             Variation::Gaussian { sigma } => {
                 let i = self.rng.below(self.archive.len());
-                let mut g = self.archive.elite_at(i).expect("index < len").genome.clone();
+                let mut g = self
+                    .archive
+                    .elite_at(i)
+                    .expect("index < len")
+                    .genome
+                    .clone();
                 for (x, &(lo, hi)) in g.iter_mut().zip(&self.cfg.bounds) {
                     *x = (*x + sigma * self.rng.normal()).clamp(lo, hi);
                 }

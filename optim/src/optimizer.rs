@@ -4,12 +4,13 @@
 //! (and, for the QD algorithms, a descriptor) for each, in the same order, and passes them to
 //! `tell()`. Optimisers never evaluate anything themselves, spawn threads or touch files.
 
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::archive::{ArchiveError, GridArchive};
 
 /// The result of evaluating one asked genome.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evaluated {
     /// Fitness in the optimiser's own sense (QD algorithms maximise; CMA-ES per its
     /// [`crate::Direction`]).

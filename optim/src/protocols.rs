@@ -66,12 +66,23 @@ pub enum QdAlgo {
     CmaMe,
 }
 
-/// run_qd.py on ARM-5: `bins × bins` grid (qdpy cell rule), batch 20, stats at each of
-/// `checkpoints` (evaluation counts, ascending; the last is the budget).
-pub fn qd_arm_protocol(algo: QdAlgo, bins: usize, seed: u64, checkpoints: &[u64]) -> Vec<ArchiveStats> {
+/// run_qd.py on ARM-5: `bins × bins` grid, batch 20, stats at each of `checkpoints`
+/// (evaluation counts, ascending; the last is the budget). The archive uses the cell rule of
+/// the library being mirrored: qdpy's for [`QdAlgo::QdpyMe`], pyribs' (ε = 1e-6) otherwise.
+pub fn qd_arm_protocol(
+    algo: QdAlgo,
+    bins: usize,
+    seed: u64,
+    checkpoints: &[u64],
+) -> Vec<ArchiveStats> {
     let n = 5;
     let budget = *checkpoints.last().expect("at least one checkpoint");
-    let archive = GridArchive::new(&[bins, bins], &ARM_BOUNDS, CellRule::Qdpy).expect("valid grid");
+    let rule = if algo == QdAlgo::QdpyMe {
+        CellRule::Qdpy
+    } else {
+        CellRule::Pyribs
+    };
+    let archive = GridArchive::new(&[bins, bins], &ARM_BOUNDS, rule).expect("valid grid");
     let mut opt: Box<dyn Optimizer> = match algo {
         QdAlgo::QdpyMe | QdAlgo::GaussianMe => {
             let variation = if algo == QdAlgo::QdpyMe {
@@ -110,4 +121,55 @@ pub fn qd_arm_protocol(algo: QdAlgo, bins: usize, seed: u64, checkpoints: &[u64]
         }
     }
     out
+}
+
+/// Outcome of one run of the paper's CMA-ES baseline on ARM-5 ([`cma_arm_protocol`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CmaArmRun {
+    /// Best fitness found.
+    pub best: f64,
+    /// Evaluations until the best fitness exceeded 0.9999 (whole generations).
+    pub evals_to_0_9999: Option<u64>,
+    /// Stats of a 10×10 reference grid (floor rule) fed every evaluated point.
+    pub grid10: ArchiveStats,
+    /// Stats of a 100×100 reference grid (floor rule) fed every evaluated point.
+    pub grid100: ArchiveStats,
+}
+
+/// run_cma_arm.py: the paper's CMA-ES baseline ([`CmaEsConfig::paper`]: maximise ARM-5 over
+/// `[0,1]⁵`, x0 = 0.5·1, σ0 = 0.25, λ = 20, 2000 evaluations, no restarts), every evaluated
+/// point also inserted into 10×10 and 100×100 reference grids.
+pub fn cma_arm_protocol(seed: u64) -> CmaArmRun {
+    let g10 = GridArchive::new(&[10, 10], &ARM_BOUNDS, CellRule::Floor).expect("valid grid");
+    let g100 = GridArchive::new(&[100, 100], &ARM_BOUNDS, CellRule::Floor).expect("valid grid");
+    let mut es = CmaEs::new(CmaEsConfig::paper(5), seed)
+        .expect("valid config")
+        .with_archive(g10)
+        .expect("valid archive");
+    let mut g100 = g100;
+    let mut hit = None;
+    while !es.is_done() {
+        let xs = es.ask().expect("not done");
+        let rs: Vec<Evaluated> = xs
+            .iter()
+            .map(|x| {
+                let (f, d) = arm(x);
+                Evaluated::new(f, d.to_vec())
+            })
+            .collect();
+        for (k, (x, r)) in xs.iter().zip(&rs).enumerate() {
+            g100.add(x, r.fitness, &r.descriptor, es.evaluations() + k as u64 + 1)
+                .expect("valid point");
+        }
+        es.tell(&rs).expect("valid results");
+        if hit.is_none() && es.best().is_some_and(|b| b.1 > 0.9999) {
+            hit = Some(es.evaluations());
+        }
+    }
+    CmaArmRun {
+        best: es.best().map_or(f64::NAN, |b| b.1),
+        evals_to_0_9999: hit,
+        grid10: es.archive().expect("attached").stats(0.0),
+        grid100: g100.stats(0.0),
+    }
 }

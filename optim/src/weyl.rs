@@ -12,7 +12,10 @@ pub const PRIMES: [u32; 20] = [
 /// `αᵢ = fmod(√pᵢ, 1)` for the first `n ≤ 20` primes.
 pub fn alphas(n: usize) -> Vec<f64> {
     assert!(n <= PRIMES.len(), "Weyl sequence supports at most 20 genes");
-    PRIMES[..n].iter().map(|&p| (p as f64).sqrt() % 1.0).collect()
+    PRIMES[..n]
+        .iter()
+        .map(|&p| (p as f64).sqrt() % 1.0)
+        .collect()
 }
 
 /// Genome number `k` (1-based as in anchors.py) of dimension `n ≤ 20`.

@@ -42,7 +42,12 @@ fn default_strategy_parameters_equal_pycma_to_1e12() {
             close(*a, f(b), 1e-12, &format!("{tag} weight"));
         }
         let neg: f64 = sp.weights[sp.mu..].iter().sum();
-        close(neg, f(&p["weights_neg_sum"]), 1e-12, &format!("{tag} sum w-"));
+        close(
+            neg,
+            f(&p["weights_neg_sum"]),
+            1e-12,
+            &format!("{tag} sum w-"),
+        );
         assert_eq!(sp.weights.len(), lam);
     }
     assert_eq!(StrategyParams::default_lambda(5), 8);
@@ -61,8 +66,14 @@ fn arm_and_sphere_test_vectors() {
         let dref: Vec<f64> = v["d"].as_array().unwrap().iter().map(f).collect();
         close(d[0], dref[0], 1e-15, "arm d0");
         close(d[1], dref[1], 1e-15, "arm d1");
-        assert_eq!(g10.cell_of(&dref).unwrap() as u64, v["cell10"].as_u64().unwrap());
-        assert_eq!(g100.cell_of(&dref).unwrap() as u64, v["cell100"].as_u64().unwrap());
+        assert_eq!(
+            g10.cell_of(&dref).unwrap() as u64,
+            v["cell10"].as_u64().unwrap()
+        );
+        assert_eq!(
+            g100.cell_of(&dref).unwrap() as u64,
+            v["cell100"].as_u64().unwrap()
+        );
     }
     for v in a["sphere20_vectors"].as_array().unwrap() {
         let x: Vec<f64> = v["x"].as_array().unwrap().iter().map(f).collect();
@@ -152,13 +163,22 @@ fn weyl_insertions_reproduce_qdpy_qd_scores() {
         let (cov, elites, qd, best) = weyl_run(bench, n, bins, CellRule::Qdpy);
         let q = &w["qdpy"];
         let tag = format!("{bench} N={n} bins={bins}");
-        assert_eq!(elites as u64, q["n_elites"].as_u64().unwrap(), "{tag} elites");
+        assert_eq!(
+            elites as u64,
+            q["n_elites"].as_u64().unwrap(),
+            "{tag} elites"
+        );
         close(cov, f(&q["coverage"]), 1e-12, &format!("{tag} coverage"));
         close(qd, f(&q["qd_score"]), 1e-6, &format!("{tag} qd"));
         close(best, f(&q["best"]), 1e-12, &format!("{tag} best"));
         // pyribs with its own rule
         let (_, _, qd_p, _) = weyl_run(bench, n, bins, CellRule::Pyribs);
-        close(qd_p, f(&w["pyribs"]["qd_score"]), 1e-6, &format!("{tag} pyribs qd"));
+        close(
+            qd_p,
+            f(&w["pyribs"]["qd_score"]),
+            1e-6,
+            &format!("{tag} pyribs qd"),
+        );
     }
 }
 
@@ -180,8 +200,17 @@ fn boundary_sensitive_anchor_reproduces_each_rule() {
                 g.add(&x, fit, &d, k as u64 + 1).unwrap();
             }
             let want = &c[key];
-            assert_eq!(g.len() as u64, want["n_elites"].as_u64().unwrap(), "{key} {n} {bins}");
-            close(g.qd_score(0.0), f(&want["qd_score"]), 1e-6, &format!("{key} N={n} bins={bins}"));
+            assert_eq!(
+                g.len() as u64,
+                want["n_elites"].as_u64().unwrap(),
+                "{key} {n} {bins}"
+            );
+            close(
+                g.qd_score(0.0),
+                f(&want["qd_score"]),
+                1e-6,
+                &format!("{key} N={n} bins={bins}"),
+            );
         }
     }
 }

@@ -8,8 +8,14 @@ use optim::{
 };
 
 fn medians(func: &str, n: usize) -> (usize, f64) {
-    let runs: Vec<_> = (1..=10).map(|s| cma_protocol(func, n, Some(20), s)).collect();
-    let ev: Vec<f64> = runs.iter().filter(|r| r.success).map(|r| r.evals as f64).collect();
+    let runs: Vec<_> = (1..=10)
+        .map(|s| cma_protocol(func, n, Some(20), s))
+        .collect();
+    let ev: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.success)
+        .map(|r| r.evals as f64)
+        .collect();
     (ev.len(), median(&ev))
 }
 
@@ -33,10 +39,15 @@ fn sphere_and_rosenbrock_within_115_percent_of_pycma() {
 #[test]
 fn rastrigin_solved_with_ipop() {
     for n in [5, 10] {
-        let runs: Vec<_> = (1..=10).map(|s| cma_protocol("rastrigin", n, Some(20), s)).collect();
+        let runs: Vec<_> = (1..=10)
+            .map(|s| cma_protocol("rastrigin", n, Some(20), s))
+            .collect();
         let succ = runs.iter().filter(|r| r.success).count();
         assert_eq!(succ, 10, "rastrigin-{n}: {succ}/10 solved");
-        assert!(runs.iter().any(|r| r.restarts > 0), "IPOP restarts were used");
+        assert!(
+            runs.iter().any(|r| r.restarts > 0),
+            "IPOP restarts were used"
+        );
     }
 }
 
@@ -44,11 +55,17 @@ fn rastrigin_solved_with_ipop() {
 fn maximise_with_bounds_and_archive_paper_baseline() {
     // The paper's CMA-ES baseline on ARM-5: maximise, [0,1]^5, x0 = 0.5, sigma0 = 0.25, 2000 evals.
     let archive = GridArchive::new(&[10, 10], &[(0.0, 1.0), (0.0, 1.0)], CellRule::Qdpy).unwrap();
-    let mut es = CmaEs::new(CmaEsConfig::paper(5), 7).unwrap().with_archive(archive).unwrap();
+    let mut es = CmaEs::new(CmaEsConfig::paper(5), 7)
+        .unwrap()
+        .with_archive(archive)
+        .unwrap();
     while !es.is_done() {
         let xs = es.ask().unwrap();
         for x in &xs {
-            assert!(x.iter().all(|v| (0.0..=1.0).contains(v)), "sample outside the box");
+            assert!(
+                x.iter().all(|v| (0.0..=1.0).contains(v)),
+                "sample outside the box"
+            );
         }
         let rs: Vec<Evaluated> = xs
             .iter()
@@ -73,7 +90,10 @@ fn terminates_and_reports_reason_without_restarts() {
     let mut es = CmaEs::new(cfg, 1).unwrap();
     while !es.is_done() {
         let xs = es.ask().unwrap();
-        let rs: Vec<Evaluated> = xs.iter().map(|x| Evaluated::new(sphere(x), vec![])).collect();
+        let rs: Vec<Evaluated> = xs
+            .iter()
+            .map(|x| Evaluated::new(sphere(x), vec![]))
+            .collect();
         es.tell(&rs).unwrap();
     }
     assert!(es.evaluations() < 1_000_000);

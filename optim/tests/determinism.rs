@@ -30,14 +30,20 @@ fn grid() -> GridArchive {
 #[test]
 fn reruns_are_bit_identical() {
     for variation in [Variation::QDPY_DEFAULT, Variation::Gaussian { sigma: 0.1 }] {
-        let cfg = MapElitesConfig { variation, ..MapElitesConfig::paper(5) };
+        let cfg = MapElitesConfig {
+            variation,
+            ..MapElitesConfig::paper(5)
+        };
         let mut a = MapElites::new(cfg.clone(), grid(), 42).unwrap();
         let mut b = MapElites::new(cfg.clone(), grid(), 42).unwrap();
         let mut c = MapElites::new(cfg, grid(), 43).unwrap();
         let (ra, rb, rc) = (run(&mut a), run(&mut b), run(&mut c));
         assert_eq!(ra, rb);
         assert_ne!(ra, rc);
-        assert_eq!(a.archive().unwrap().to_json(), b.archive().unwrap().to_json());
+        assert_eq!(
+            a.archive().unwrap().to_json(),
+            b.archive().unwrap().to_json()
+        );
     }
     let cfg = CmaMeConfig::pyribs_default(vec![(0.0, 1.0); 5], 0.1, 2000);
     let mut a = CmaMe::new(cfg.clone(), grid(), 5).unwrap();
@@ -45,14 +51,20 @@ fn reruns_are_bit_identical() {
     assert_eq!(run(&mut a), run(&mut b));
     assert_eq!(a.archive(), b.archive());
 
-    let cfg = CmaEsConfig { ipop_restarts: 3, ..CmaEsConfig::new(vec![3.0; 5], 2.0, 20_000) };
+    let cfg = CmaEsConfig {
+        ipop_restarts: 3,
+        ..CmaEsConfig::new(vec![3.0; 5], 2.0, 20_000)
+    };
     let mut xs = Vec::new();
     for _ in 0..2 {
         let mut es = CmaEs::new(cfg.clone(), 9).unwrap();
         let mut trace = Vec::new();
         while !es.is_done() {
             let x = es.ask().unwrap();
-            let r: Vec<Evaluated> = x.iter().map(|v| Evaluated::new(rastrigin(v), vec![])).collect();
+            let r: Vec<Evaluated> = x
+                .iter()
+                .map(|v| Evaluated::new(rastrigin(v), vec![]))
+                .collect();
             es.tell(&r).unwrap();
             trace.extend(x);
         }

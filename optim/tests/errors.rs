@@ -10,7 +10,9 @@ fn grid() -> GridArchive {
 }
 
 fn ok_results(k: usize) -> Vec<Evaluated> {
-    (0..k).map(|i| Evaluated::new(0.1 * i as f64, vec![0.05 * i as f64, 0.5])).collect()
+    (0..k)
+        .map(|i| Evaluated::new(0.1 * i as f64, vec![0.05 * i as f64, 0.5]))
+        .collect()
 }
 
 #[test]
@@ -34,27 +36,64 @@ fn archive_rejects_bad_geometry_and_input() {
     let mut a = grid();
     a.add(&[0.1, 0.2, 0.3], 0.5, &[0.5, 0.5], 1).unwrap();
     let before = a.clone();
-    assert!(matches!(a.add(&[0.1, 0.2], 0.9, &[0.5, 0.5], 2), Err(ArchiveError::GenomeLength { .. })));
-    assert!(matches!(a.add(&[0.1, 0.2, 0.3], f64::NAN, &[0.5, 0.5], 2), Err(ArchiveError::NonFiniteFitness(_))));
-    assert!(matches!(a.add(&[0.1, 0.2, 0.3], f64::INFINITY, &[0.5, 0.5], 2), Err(ArchiveError::NonFiniteFitness(_))));
-    assert!(matches!(a.add(&[0.1, 0.2, 0.3], 0.9, &[0.5], 2), Err(ArchiveError::DescriptorLength { .. })));
-    assert!(matches!(a.add(&[0.1, 0.2, 0.3], 0.9, &[0.5, f64::NAN], 2), Err(ArchiveError::NonFiniteDescriptor { .. })));
-    assert!(matches!(a.add(&[f64::NAN, 0.2, 0.3], 0.9, &[0.5, 0.5], 2), Err(ArchiveError::NonFiniteGenome { .. })));
-    assert!(matches!(a.add(&[], 0.9, &[0.5, 0.5], 2), Err(ArchiveError::EmptyGenome)));
+    assert!(matches!(
+        a.add(&[0.1, 0.2], 0.9, &[0.5, 0.5], 2),
+        Err(ArchiveError::GenomeLength { .. })
+    ));
+    assert!(matches!(
+        a.add(&[0.1, 0.2, 0.3], f64::NAN, &[0.5, 0.5], 2),
+        Err(ArchiveError::NonFiniteFitness(_))
+    ));
+    assert!(matches!(
+        a.add(&[0.1, 0.2, 0.3], f64::INFINITY, &[0.5, 0.5], 2),
+        Err(ArchiveError::NonFiniteFitness(_))
+    ));
+    assert!(matches!(
+        a.add(&[0.1, 0.2, 0.3], 0.9, &[0.5], 2),
+        Err(ArchiveError::DescriptorLength { .. })
+    ));
+    assert!(matches!(
+        a.add(&[0.1, 0.2, 0.3], 0.9, &[0.5, f64::NAN], 2),
+        Err(ArchiveError::NonFiniteDescriptor { .. })
+    ));
+    assert!(matches!(
+        a.add(&[f64::NAN, 0.2, 0.3], 0.9, &[0.5, 0.5], 2),
+        Err(ArchiveError::NonFiniteGenome { .. })
+    ));
+    assert!(matches!(
+        a.add(&[], 0.9, &[0.5, 0.5], 2),
+        Err(ArchiveError::EmptyGenome)
+    ));
     assert_eq!(a, before);
     // out-of-range descriptors are clipped into edge cells, not rejected
-    assert_eq!(a.add(&[0.1, 0.2, 0.3], 0.9, &[-3.0, 7.0], 3).unwrap().cell(), 9);
+    assert_eq!(
+        a.add(&[0.1, 0.2, 0.3], 0.9, &[-3.0, 7.0], 3)
+            .unwrap()
+            .cell(),
+        9
+    );
 }
 
 #[test]
 fn archive_json_errors() {
-    assert!(matches!(GridArchive::from_json("{"), Err(ArchiveError::Json(_))));
+    assert!(matches!(
+        GridArchive::from_json("{"),
+        Err(ArchiveError::Json(_))
+    ));
     let mut a = grid();
     a.add(&[0.1], 0.5, &[0.25, 0.75], 1).unwrap();
-    let j = a.to_json().replace("\"format_version\":1", "\"format_version\":99");
-    assert!(matches!(GridArchive::from_json(&j), Err(ArchiveError::FormatVersion { found: 99, .. })));
+    let j = a
+        .to_json()
+        .replace("\"format_version\":1", "\"format_version\":99");
+    assert!(matches!(
+        GridArchive::from_json(&j),
+        Err(ArchiveError::FormatVersion { found: 99, .. })
+    ));
     let j = a.to_json().replace("\"cell\":27", "\"cell\":28");
-    assert!(matches!(GridArchive::from_json(&j), Err(ArchiveError::Inconsistent(_))));
+    assert!(matches!(
+        GridArchive::from_json(&j),
+        Err(ArchiveError::Inconsistent(_))
+    ));
     let mut buf = Vec::new();
     a.write_json(&mut buf).unwrap();
     assert_eq!(GridArchive::read_json(&buf[..]).unwrap(), a);
@@ -62,56 +101,138 @@ fn archive_json_errors() {
 
 #[test]
 fn configs_are_validated() {
-    let bad = |cfg: MapElitesConfig| matches!(MapElites::new(cfg, grid(), 1), Err(OptimError::InvalidConfig { .. }));
+    let bad = |cfg: MapElitesConfig| {
+        matches!(
+            MapElites::new(cfg, grid(), 1),
+            Err(OptimError::InvalidConfig { .. })
+        )
+    };
     let ok = MapElitesConfig::paper(3);
     assert!(MapElites::new(ok.clone(), grid(), 1).is_ok());
-    assert!(bad(MapElitesConfig { batch_size: 0, ..ok.clone() }));
-    assert!(bad(MapElitesConfig { budget: 0, ..ok.clone() }));
-    assert!(bad(MapElitesConfig { bounds: vec![(1.0, 0.0); 3], ..ok.clone() }));
-    assert!(bad(MapElitesConfig { bounds: vec![], ..ok.clone() }));
-    assert!(bad(MapElitesConfig { variation: Variation::Gaussian { sigma: -1.0 }, ..ok.clone() }));
-    assert!(bad(MapElitesConfig { variation: Variation::Qdpy { init_pb: 1.5, mut_pb: 0.2, eta: 20.0 }, ..ok.clone() }));
+    assert!(bad(MapElitesConfig {
+        batch_size: 0,
+        ..ok.clone()
+    }));
+    assert!(bad(MapElitesConfig {
+        budget: 0,
+        ..ok.clone()
+    }));
+    assert!(bad(MapElitesConfig {
+        bounds: vec![(1.0, 0.0); 3],
+        ..ok.clone()
+    }));
+    assert!(bad(MapElitesConfig {
+        bounds: vec![],
+        ..ok.clone()
+    }));
+    assert!(bad(MapElitesConfig {
+        variation: Variation::Gaussian { sigma: -1.0 },
+        ..ok.clone()
+    }));
+    assert!(bad(MapElitesConfig {
+        variation: Variation::Qdpy {
+            init_pb: 1.5,
+            mut_pb: 0.2,
+            eta: 20.0
+        },
+        ..ok.clone()
+    }));
     // archive genome length mismatch
     let mut a = grid();
     a.add(&[0.1, 0.2], 0.5, &[0.5, 0.5], 1).unwrap();
-    assert!(matches!(MapElites::new(ok, a, 1), Err(OptimError::InvalidConfig { field: "archive", .. })));
+    assert!(matches!(
+        MapElites::new(ok, a, 1),
+        Err(OptimError::InvalidConfig {
+            field: "archive",
+            ..
+        })
+    ));
 
     let c = CmaEsConfig::new(vec![0.0; 3], 1.0, 100);
     assert!(CmaEs::new(c.clone(), 1).is_ok());
-    let cbad = |cfg: CmaEsConfig| matches!(CmaEs::new(cfg, 1), Err(OptimError::InvalidConfig { .. }));
+    let cbad =
+        |cfg: CmaEsConfig| matches!(CmaEs::new(cfg, 1), Err(OptimError::InvalidConfig { .. }));
     assert!(cbad(CmaEsConfig { n: 4, ..c.clone() }));
-    assert!(cbad(CmaEsConfig { sigma0: 0.0, ..c.clone() }));
-    assert!(cbad(CmaEsConfig { lambda: Some(1), ..c.clone() }));
-    assert!(cbad(CmaEsConfig { max_evaluations: 0, ..c.clone() }));
-    assert!(cbad(CmaEsConfig { bounds: Some(vec![(0.0, 1.0); 2]), ..c.clone() }));
-    assert!(cbad(CmaEsConfig { bounds: Some(vec![(1.0, 0.0); 3]), ..c.clone() }));
+    assert!(cbad(CmaEsConfig {
+        sigma0: 0.0,
+        ..c.clone()
+    }));
+    assert!(cbad(CmaEsConfig {
+        lambda: Some(1),
+        ..c.clone()
+    }));
+    assert!(cbad(CmaEsConfig {
+        max_evaluations: 0,
+        ..c.clone()
+    }));
+    assert!(cbad(CmaEsConfig {
+        bounds: Some(vec![(0.0, 1.0); 2]),
+        ..c.clone()
+    }));
+    assert!(cbad(CmaEsConfig {
+        bounds: Some(vec![(1.0, 0.0); 3]),
+        ..c.clone()
+    }));
 
     let m = CmaMeConfig::pyribs_default(vec![(0.0, 1.0); 3], 0.1, 100);
     assert!(CmaMe::new(m.clone(), grid(), 1).is_ok());
-    let mbad = |cfg: CmaMeConfig| matches!(CmaMe::new(cfg, grid(), 1), Err(OptimError::InvalidConfig { .. }));
-    assert!(mbad(CmaMeConfig { batch_size: 0, ..m.clone() }));
-    assert!(mbad(CmaMeConfig { budget: 0, ..m.clone() }));
-    assert!(mbad(CmaMeConfig { x0: vec![2.0; 3], ..m.clone() }));
-    assert!(mbad(CmaMeConfig { bounds: Some(vec![(0.5, 0.1); 3]), ..m }));
+    let mbad = |cfg: CmaMeConfig| {
+        matches!(
+            CmaMe::new(cfg, grid(), 1),
+            Err(OptimError::InvalidConfig { .. })
+        )
+    };
+    assert!(mbad(CmaMeConfig {
+        batch_size: 0,
+        ..m.clone()
+    }));
+    assert!(mbad(CmaMeConfig {
+        budget: 0,
+        ..m.clone()
+    }));
+    assert!(mbad(CmaMeConfig {
+        x0: vec![2.0; 3],
+        ..m.clone()
+    }));
+    assert!(mbad(CmaMeConfig {
+        bounds: Some(vec![(0.5, 0.1); 3]),
+        ..m
+    }));
 }
 
 fn tell_errors_leave_state_unchanged<O: Optimizer + Clone + PartialEqState>(mut opt: O, k: usize) {
     assert_eq!(opt.tell(&ok_results(k)), Err(OptimError::TellWithoutAsk));
     let batch = opt.ask().unwrap();
     assert_eq!(batch.len(), k);
-    assert_eq!(opt.ask().unwrap(), batch, "ask() again returns the pending batch");
+    assert_eq!(
+        opt.ask().unwrap(),
+        batch,
+        "ask() again returns the pending batch"
+    );
     let before = opt.clone();
-    assert!(matches!(opt.tell(&ok_results(k - 1)), Err(OptimError::ResultCount { .. })));
+    assert!(matches!(
+        opt.tell(&ok_results(k - 1)),
+        Err(OptimError::ResultCount { .. })
+    ));
     let mut r = ok_results(k);
     r[3].fitness = f64::NAN;
-    assert!(matches!(opt.tell(&r), Err(OptimError::NonFiniteFitness { index: 3, .. })));
+    assert!(matches!(
+        opt.tell(&r),
+        Err(OptimError::NonFiniteFitness { index: 3, .. })
+    ));
     if opt.archive().is_some() {
         let mut r = ok_results(k);
         r[2].descriptor = vec![0.5];
-        assert!(matches!(opt.tell(&r), Err(OptimError::DescriptorLength { index: 2, .. })));
+        assert!(matches!(
+            opt.tell(&r),
+            Err(OptimError::DescriptorLength { index: 2, .. })
+        ));
         let mut r = ok_results(k);
         r[2].descriptor = vec![0.5, f64::INFINITY];
-        assert!(matches!(opt.tell(&r), Err(OptimError::NonFiniteDescriptor { index: 2, .. })));
+        assert!(matches!(
+            opt.tell(&r),
+            Err(OptimError::NonFiniteDescriptor { index: 2, .. })
+        ));
     }
     assert!(opt.same_state(&before));
     assert_eq!(opt.ask().unwrap(), batch);
@@ -132,8 +253,14 @@ impl<T: Optimizer> PartialEqState for T {
 
 #[test]
 fn tell_errors_are_typed_and_harmless() {
-    tell_errors_leave_state_unchanged(MapElites::new(MapElitesConfig::paper(3), grid(), 1).unwrap(), 20);
-    let c = CmaEsConfig { lambda: Some(20), ..CmaEsConfig::new(vec![0.0; 3], 1.0, 100) };
+    tell_errors_leave_state_unchanged(
+        MapElites::new(MapElitesConfig::paper(3), grid(), 1).unwrap(),
+        20,
+    );
+    let c = CmaEsConfig {
+        lambda: Some(20),
+        ..CmaEsConfig::new(vec![0.0; 3], 1.0, 100)
+    };
     tell_errors_leave_state_unchanged(CmaEs::new(c, 1).unwrap(), 20);
     let m = CmaMeConfig::pyribs_default(vec![(0.0, 1.0); 3], 0.1, 100);
     tell_errors_leave_state_unchanged(CmaMe::new(m, grid(), 1).unwrap(), 20);
@@ -141,7 +268,10 @@ fn tell_errors_are_typed_and_harmless() {
 
 #[test]
 fn ask_after_budget_is_an_error_and_last_batch_is_shortened() {
-    let cfg = MapElitesConfig { budget: 30, ..MapElitesConfig::paper(2) };
+    let cfg = MapElitesConfig {
+        budget: 30,
+        ..MapElitesConfig::paper(2)
+    };
     let mut me = MapElites::new(cfg, grid(), 3).unwrap();
     let b = me.ask().unwrap();
     me.tell(&ok_results(b.len())).unwrap();

@@ -6,7 +6,11 @@ use sim_core::{evaluate, EvalConfig, Genome, Shape, Terrain, PAPER_TERRAINS};
 
 fn bench(c: &mut Criterion) {
     let cfg = EvalConfig::default();
-    let g = Genome::new(vec![0.8708, 0.7708, 0.1789, 0.0995, 0.4145], &Shape::biped()).expect("valid genome");
+    let g = Genome::new(
+        vec![0.8708, 0.7708, 0.1789, 0.0995, 0.4145],
+        &Shape::biped(),
+    )
+    .expect("valid genome");
     let mut group = c.benchmark_group("eval_biped_25s");
     group.sample_size(20);
     let mut specs: Vec<String> = PAPER_TERRAINS.iter().map(|s| s.to_string()).collect();

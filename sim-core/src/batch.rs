@@ -10,6 +10,13 @@ use crate::terrain::Terrain;
 /// `ThreadPool::install` to choose the worker count). Results are in input order and bit-identical
 /// to calling [`evaluate`] on each genome serially: every evaluation is independent and
 /// deterministic, nothing is shared but the immutable terrain.
-pub fn evaluate_batch(genomes: &[Genome], terrain: &Terrain, cfg: &EvalConfig) -> Vec<Result<Evaluation, SimError>> {
-    genomes.par_iter().map(|g| evaluate(g, terrain, cfg)).collect()
+pub fn evaluate_batch(
+    genomes: &[Genome],
+    terrain: &Terrain,
+    cfg: &EvalConfig,
+) -> Vec<Result<Evaluation, SimError>> {
+    genomes
+        .par_iter()
+        .map(|g| evaluate(g, terrain, cfg))
+        .collect()
 }

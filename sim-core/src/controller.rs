@@ -154,7 +154,10 @@ mod tests {
     fn genome_checks() {
         let s = Shape::biped();
         assert!(Genome::new(vec![0.5; 5], &s).is_ok());
-        assert!(matches!(Genome::new(vec![0.5; 4], &s), Err(GenomeError::WrongCount { .. })));
+        assert!(matches!(
+            Genome::new(vec![0.5; 4], &s),
+            Err(GenomeError::WrongCount { .. })
+        ));
         assert!(matches!(
             Genome::new(vec![0.5, 0.5, 1.5, 0.5, 0.5], &s),
             Err(GenomeError::OutOfRange { index: 2, .. })

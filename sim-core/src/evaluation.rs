@@ -1,7 +1,8 @@
 //! Episodes and their outcome: fitness (absolute speed), ΔX, squish, wobble, and an optional trace.
 //!
 //! The loop is 2D-VSR-Sim v1.2.1 `Locomotion.apply`: `t = 0; while t < T { t += dt; step; act(t) }`
-//! with `t` accumulated in f64, so T = 25 s gives **1501 steps** ending at t = 25.0167 s, and the
+//! with `t` accumulated in f64, so T = 25 s gives **1501 steps** ending at t = 25.0167 s (T = 5 s:
+//! 301 steps; T = 1 s: 60 — the rounding of the running sum decides the last step), and the
 //! control computed at time t is applied in the next step (one-step lag; the first step runs at the
 //! nominal rest lengths). Descriptors are sampled after every step (1501 samples).
 
@@ -170,7 +171,11 @@ fn shoelace(c: &[[f64; 2]; 4]) -> f64 {
 
 impl Simulation {
     /// Builds and places the robot (nothing simulated yet; t = 0).
-    pub fn new(genome: &Genome, terrain: &Terrain, cfg: &EvalConfig) -> Result<Simulation, SimError> {
+    pub fn new(
+        genome: &Genome,
+        terrain: &Terrain,
+        cfg: &EvalConfig,
+    ) -> Result<Simulation, SimError> {
         let expected = 2 + cfg.shape.columns();
         if genome.genes().len() != expected {
             return Err(SimError::GenomeMismatch {
@@ -277,9 +282,9 @@ impl Simulation {
         ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
     }
 
-    /// Deepest vertical penetration of any square corner below the terrain, m.
-    pub fn max_vertical_penetration(&self) -> f64 {
-        self.world.max_vertical_penetration()
+    /// Deepest penetration of any square corner into the ground, m (0 when clear).
+    pub fn max_penetration(&self) -> f64 {
+        self.world.max_penetration()
     }
 
     /// A snapshot of the current state.
@@ -334,7 +339,11 @@ impl Var {
 }
 
 /// Simulates one genome on one terrain for `cfg.duration_s` and returns its outcome.
-pub fn evaluate(genome: &Genome, terrain: &Terrain, cfg: &EvalConfig) -> Result<Evaluation, SimError> {
+pub fn evaluate(
+    genome: &Genome,
+    terrain: &Terrain,
+    cfg: &EvalConfig,
+) -> Result<Evaluation, SimError> {
     if !(cfg.duration_s.is_finite() && cfg.duration_s > 0.0 && cfg.duration_s <= 1.0e5) {
         return Err(SimError::InvalidConfig(format!(
             "duration_s must be in (0, 1e5], got {}",

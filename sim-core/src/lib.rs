@@ -19,7 +19,8 @@
 //! let cfg = EvalConfig { duration_s: 1.0, ..EvalConfig::default() };
 //! let g = Genome::new(vec![0.87, 0.77, 0.18, 0.10, 0.41], &Shape::biped()).unwrap();
 //! let e = evaluate(&g, &Terrain::parse("flat").unwrap(), &cfg).unwrap();
-//! assert_eq!(e.steps, 61);
+//! // f64 accumulation of dt = 1/60, as the reference: 1 s takes 60 steps, 5 s 301, 25 s 1501
+//! assert_eq!(e.steps, 60);
 //! ```
 
 #![deny(missing_docs)]
@@ -34,7 +35,9 @@ pub mod terrain;
 
 pub use batch::evaluate_batch;
 pub use controller::{Gait, GeneMapping, Genome, GenomeError};
-pub use evaluation::{evaluate, EvalConfig, Evaluation, SimError, Simulation, Trace, TraceFrame, VoxelState};
+pub use evaluation::{
+    evaluate, EvalConfig, Evaluation, SimError, Simulation, Trace, TraceFrame, VoxelState,
+};
 pub use preset::Preset;
 pub use robot::{Shape, ShapeError};
 pub use terrain::{Terrain, TerrainError, TerrainInfo, PAPER_TERRAINS};

@@ -36,7 +36,8 @@ impl Shape {
     /// The paper's 5-voxel biped (lab file `robotdescriptions/example.txt`): cells (0,0), (0,1),
     /// (1,1), (2,1), (2,0).
     pub fn biped() -> Shape {
-        Shape::from_cells(&[(0, 0), (0, 1), (1, 1), (2, 1), (2, 0)]).expect("the biped is a valid shape")
+        Shape::from_cells(&[(0, 0), (0, 1), (1, 1), (2, 1), (2, 0)])
+            .expect("the biped is a valid shape")
     }
 
     /// A shape from grid cells (x, y), y = 0 at the bottom. Must be non-empty, without duplicates,
@@ -124,7 +125,11 @@ impl Shape {
                 best = match best {
                     None => Some(i),
                     Some(b) => {
-                        let better = if left { c.0 < self.cells[b].0 } else { c.0 > self.cells[b].0 };
+                        let better = if left {
+                            c.0 < self.cells[b].0
+                        } else {
+                            c.0 > self.cells[b].0
+                        };
                         Some(if better { i } else { b })
                     }
                 };

@@ -201,7 +201,11 @@ fn sawtooth_points(period: f64, height: f64) -> Vec<(f64, f64)> {
     pts
 }
 
-fn parse_params<'a>(spec: &str, body: &'a str, allowed: &[&str]) -> Result<Vec<(&'a str, f64)>, TerrainError> {
+fn parse_params<'a>(
+    spec: &str,
+    body: &'a str,
+    allowed: &[&str],
+) -> Result<Vec<(&'a str, f64)>, TerrainError> {
     let mut out = Vec::new();
     if body.trim().is_empty() {
         return Ok(out);
@@ -212,12 +216,17 @@ fn parse_params<'a>(spec: &str, body: &'a str, allowed: &[&str]) -> Result<Vec<(
             .ok_or_else(|| spec_err(spec, format!("expected key=value, got '{kv}'")))?;
         let k = k.trim();
         if !allowed.contains(&k) {
-            return Err(spec_err(spec, format!("unknown parameter '{k}' (allowed: {})", allowed.join(", "))));
+            return Err(spec_err(
+                spec,
+                format!("unknown parameter '{k}' (allowed: {})", allowed.join(", ")),
+            ));
         }
-        let v: f64 = v
-            .trim()
-            .parse()
-            .map_err(|_| spec_err(spec, format!("parameter '{k}' is not a number: '{}'", v.trim())))?;
+        let v: f64 = v.trim().parse().map_err(|_| {
+            spec_err(
+                spec,
+                format!("parameter '{k}' is not a number: '{}'", v.trim()),
+            )
+        })?;
         if !v.is_finite() {
             return Err(spec_err(spec, format!("parameter '{k}' must be finite")));
         }
@@ -226,7 +235,12 @@ fn parse_params<'a>(spec: &str, body: &'a str, allowed: &[&str]) -> Result<Vec<(
     Ok(out)
 }
 
-fn get(params: &[(&str, f64)], key: &str, default: Option<f64>, spec: &str) -> Result<f64, TerrainError> {
+fn get(
+    params: &[(&str, f64)],
+    key: &str,
+    default: Option<f64>,
+    spec: &str,
+) -> Result<f64, TerrainError> {
     params
         .iter()
         .rev()
@@ -293,7 +307,11 @@ impl Terrain {
                 if !(-2.0..=2.0).contains(&g) {
                     return Err(spec_err(spec, "grade must be in [-2, 2]"));
                 }
-                vec![(-HALF_LENGTH_M, g * HALF_LENGTH_M), (0.0, 0.0), (HALF_LENGTH_M, g * HALF_LENGTH_M)]
+                vec![
+                    (-HALF_LENGTH_M, g * HALF_LENGTH_M),
+                    (0.0, 0.0),
+                    (HALF_LENGTH_M, g * HALF_LENGTH_M),
+                ]
             }
             "slope" => {
                 let p = parse_params(spec, body, &["grade"])?;
@@ -301,7 +319,10 @@ impl Terrain {
                 if !(-2.0..=2.0).contains(&g) {
                     return Err(spec_err(spec, "grade must be in [-2, 2]"));
                 }
-                vec![(-HALF_LENGTH_M, -g * HALF_LENGTH_M), (HALF_LENGTH_M, g * HALF_LENGTH_M)]
+                vec![
+                    (-HALF_LENGTH_M, -g * HALF_LENGTH_M),
+                    (HALF_LENGTH_M, g * HALF_LENGTH_M),
+                ]
             }
             _ => return Err(TerrainError::UnknownName(spec_t.to_string())),
         };
@@ -312,14 +333,23 @@ impl Terrain {
     /// consecutive x make a vertical step). Walls 10 m high are added outside both ends.
     pub fn from_points(name: &str, points: &[(f64, f64)]) -> Result<Terrain, TerrainError> {
         if points.len() < 2 {
-            return Err(TerrainError::BadPoints(format!("need at least 2 points, got {}", points.len())));
+            return Err(TerrainError::BadPoints(format!(
+                "need at least 2 points, got {}",
+                points.len()
+            )));
         }
         for (i, &(x, y)) in points.iter().enumerate() {
             if !x.is_finite() || !y.is_finite() {
-                return Err(TerrainError::BadPoints(format!("point {} ({x}, {y}) is not finite", i + 1)));
+                return Err(TerrainError::BadPoints(format!(
+                    "point {} ({x}, {y}) is not finite",
+                    i + 1
+                )));
             }
             if x.abs() > 1e6 || y.abs() > 1e6 {
-                return Err(TerrainError::BadPoints(format!("point {} ({x}, {y}) is too far out (|x|, |y| ≤ 1e6)", i + 1)));
+                return Err(TerrainError::BadPoints(format!(
+                    "point {} ({x}, {y}) is too far out (|x|, |y| ≤ 1e6)",
+                    i + 1
+                )));
             }
         }
         for (i, w) in points.windows(2).enumerate() {
@@ -333,7 +363,9 @@ impl Terrain {
             }
         }
         if points[points.len() - 1].0 - points[0].0 < 1.0 {
-            return Err(TerrainError::BadPoints("the points must span at least 1 m in x".into()));
+            return Err(TerrainError::BadPoints(
+                "the points must span at least 1 m in x".into(),
+            ));
         }
         Terrain::build(name.to_string(), points.to_vec())
     }
@@ -376,13 +408,25 @@ impl Terrain {
         let (xa, ya) = points[0];
         let (xb, yb) = points[points.len() - 1];
         let mut quads = Vec::with_capacity(points.len() + 2);
-        quads.push(Quad::new(xa - WALL_WIDTH_M, ya + WALL_HEIGHT_M, xa, ya + WALL_HEIGHT_M, base));
+        quads.push(Quad::new(
+            xa - WALL_WIDTH_M,
+            ya + WALL_HEIGHT_M,
+            xa,
+            ya + WALL_HEIGHT_M,
+            base,
+        ));
         for w in points.windows(2) {
             if w[1].0 - w[0].0 > 1e-9 {
                 quads.push(Quad::new(w[0].0, w[0].1, w[1].0, w[1].1, base));
             }
         }
-        quads.push(Quad::new(xb, yb + WALL_HEIGHT_M, xb + WALL_WIDTH_M, yb + WALL_HEIGHT_M, base));
+        quads.push(Quad::new(
+            xb,
+            yb + WALL_HEIGHT_M,
+            xb + WALL_WIDTH_M,
+            yb + WALL_HEIGHT_M,
+            base,
+        ));
         let bucket_x0 = quads[0].x0;
         let x_end = quads[quads.len() - 1].x1;
         let nb = (((x_end - bucket_x0) / BUCKET_WIDTH_M).ceil() as usize).max(1);
@@ -451,6 +495,35 @@ impl Terrain {
         y0 + (y1 - y0) * (x - x0) / (x1 - x0)
     }
 
+    /// How deep a point lies inside the ground, m: 0 when on or above the profile, otherwise its
+    /// distance to the nearest point of the profile polyline. Unlike the vertical depth
+    /// y(x) − y, this stays small for a point touching a near-vertical face (the sawtooth's drop).
+    pub fn penetration_depth(&self, p: [f64; 2]) -> f64 {
+        let vertical = self.height_at(p[0]) - p[1];
+        if vertical <= 0.0 {
+            return 0.0;
+        }
+        let pts = &self.data.points;
+        let lo = pts
+            .partition_point(|q| q.0 < p[0] - vertical)
+            .saturating_sub(1);
+        let hi = (pts.partition_point(|q| q.0 <= p[0] + vertical) + 1).min(pts.len());
+        let mut best = vertical;
+        for w in pts[lo..hi].windows(2) {
+            let (a, b) = ([w[0].0, w[0].1], [w[1].0, w[1].1]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let l2 = d[0] * d[0] + d[1] * d[1];
+            let t = if l2 > 0.0 {
+                (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let c = [a[0] + t * d[0] - p[0], a[1] + t * d[1] - p[1]];
+            best = best.min((c[0] * c[0] + c[1] * c[1]).sqrt());
+        }
+        best
+    }
+
     /// The highest terrain point over x ∈ [xa, xb] (endpoints interpolated, vertices inside included).
     pub fn max_height_in(&self, xa: f64, xb: f64) -> f64 {
         let mut m = self.height_at(xa).max(self.height_at(xb));
@@ -477,8 +550,16 @@ impl Terrain {
         let inv = 1.0 / BUCKET_WIDTH_M;
         let fa = ((xa - d.bucket_x0) * inv).floor();
         let fb = ((xb - d.bucket_x0) * inv).floor();
-        let ba = if fa < 0.0 { 0 } else { (fa as usize).min(nb - 1) };
-        let bb = if fb < 0.0 { 0 } else { (fb as usize).min(nb - 1) };
+        let ba = if fa < 0.0 {
+            0
+        } else {
+            (fa as usize).min(nb - 1)
+        };
+        let bb = if fb < 0.0 {
+            0
+        } else {
+            (fb as usize).min(nb - 1)
+        };
         (d.buckets[ba].0 as usize, d.buckets[bb].1 as usize)
     }
 
@@ -557,6 +638,17 @@ mod tests {
             }
             assert!(hi - lo <= 6);
         }
+    }
+
+    #[test]
+    fn penetration_depth_is_distance_to_profile() {
+        let f = Terrain::parse("flat").unwrap();
+        assert_eq!(f.penetration_depth([3.0, 0.2]), 0.0);
+        assert!((f.penetration_depth([3.0, -0.3]) - 0.3).abs() < 1e-12);
+        let saw = Terrain::parse("sawtooth").unwrap();
+        // just right of the drop at x = 1.5 (apex at 1.48), 0.25 m up: 0.25 vertical, ~0.01 to the face
+        let d = saw.penetration_depth([1.495, 0.1]);
+        assert!(d > 0.0 && d < 0.01, "{d}");
     }
 
     #[test]

@@ -141,7 +141,7 @@ class Peer:
         return DataReader(
             self.dp,
             self.topic("ros_discovery_info", ParticipantEntitiesInfo),
-            qos=qos_default(transient_local=True, depth=1),
+            qos=qos_default(transient_local=True, depth=100),
         )
 
     def rosout_reader(self):

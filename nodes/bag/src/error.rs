@@ -123,12 +123,14 @@ pub(crate) fn io_err(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) ->
 pub(crate) fn mcap_err(path: impl Into<PathBuf>) -> impl FnOnce(mcap::McapError) -> BagError {
     let path = path.into();
     move |source| match source {
-        mcap::McapError::BadMagic => {
-            BagError::NotMcap { path, reason: "bad magic bytes".to_string() }
-        }
-        mcap::McapError::BadFooter | mcap::McapError::UnexpectedEof => {
-            BagError::Truncated { path, reason: source.to_string() }
-        }
+        mcap::McapError::BadMagic => BagError::NotMcap {
+            path,
+            reason: "bad magic bytes".to_string(),
+        },
+        mcap::McapError::BadFooter | mcap::McapError::UnexpectedEof => BagError::Truncated {
+            path,
+            reason: source.to_string(),
+        },
         source => BagError::Mcap { path, source },
     }
 }

@@ -81,12 +81,16 @@ impl BagInfo {
     }
     /// The count of a topic or service-event channel, by topic name.
     pub fn count(&self, topic: &str) -> Option<u64> {
-        self.topics.iter().find(|t| t.name == topic).map(|t| t.count).or_else(|| {
-            self.services
-                .iter()
-                .find(|s| format!("{}{}", s.name, crate::SERVICE_EVENT_SUFFIX) == topic)
-                .map(|s| s.events)
-        })
+        self.topics
+            .iter()
+            .find(|t| t.name == topic)
+            .map(|t| t.count)
+            .or_else(|| {
+                self.services
+                    .iter()
+                    .find(|s| format!("{}{}", s.name, crate::SERVICE_EVENT_SUFFIX) == topic)
+                    .map(|s| s.events)
+            })
     }
 }
 
@@ -121,8 +125,12 @@ pub fn info(path: impl AsRef<Path>) -> Result<BagInfo> {
         }
     }
     let mut services = Vec::new();
-    let service_channels: Vec<&ChannelInfo> =
-        reader.channels().iter().map(|c| c.as_ref()).filter(|c| c.is_service_event()).collect();
+    let service_channels: Vec<&ChannelInfo> = reader
+        .channels()
+        .iter()
+        .map(|c| c.as_ref())
+        .filter(|c| c.is_service_event())
+        .collect();
     if !service_channels.is_empty() {
         let events = reader.messages_where(ChannelInfo::is_service_event)?;
         for ch in service_channels {
@@ -141,7 +149,11 @@ pub fn info(path: impl AsRef<Path>) -> Result<BagInfo> {
             }
             services.push(ServiceInfo {
                 name: ch.service.clone().unwrap_or_default(),
-                type_name: ch.type_name.strip_suffix("_Event").unwrap_or(&ch.type_name).to_string(),
+                type_name: ch
+                    .type_name
+                    .strip_suffix("_Event")
+                    .unwrap_or(&ch.type_name)
+                    .to_string(),
                 events: n,
                 events_by_kind: by_kind,
                 calls: calls.len() as u64,
@@ -168,7 +180,9 @@ pub fn info(path: impl AsRef<Path>) -> Result<BagInfo> {
     Ok(BagInfo {
         path: reader.path().to_path_buf(),
         files,
-        storage_identifier: meta.map(|m| m.storage_identifier.clone()).unwrap_or_else(|| "mcap".into()),
+        storage_identifier: meta
+            .map(|m| m.storage_identifier.clone())
+            .unwrap_or_else(|| "mcap".into()),
         ros_distro: meta.map(|m| m.ros_distro.clone()).unwrap_or_default(),
         metadata_version: meta.map(|m| m.version),
         library,
@@ -226,7 +240,11 @@ impl fmt::Display for BagInfo {
         let names: Vec<String> = self
             .files
             .iter()
-            .map(|(p, _)| p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())
+            .map(|(p, _)| {
+                p.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            })
             .collect();
         writeln!(f, "Files:             {}", names.join(", "))?;
         writeln!(f, "Bag size:          {}", human_size(self.size_bytes()))?;
@@ -237,10 +255,23 @@ impl fmt::Display for BagInfo {
         if let Some(v) = self.metadata_version {
             writeln!(f, "Metadata version:  {v}")?;
         }
-        let comp = if self.compression.is_empty() { "none".to_string() } else { self.compression.join(", ") };
-        writeln!(f, "Chunks:            {} (compression: {comp})", self.chunks)?;
+        let comp = if self.compression.is_empty() {
+            "none".to_string()
+        } else {
+            self.compression.join(", ")
+        };
+        writeln!(
+            f,
+            "Chunks:            {} (compression: {comp})",
+            self.chunks
+        )?;
         let d = self.duration_ns();
-        writeln!(f, "Duration:          {}.{:09}s", d / 1_000_000_000, d % 1_000_000_000)?;
+        writeln!(
+            f,
+            "Duration:          {}.{:09}s",
+            d / 1_000_000_000,
+            d % 1_000_000_000
+        )?;
         writeln!(
             f,
             "Start:             {} ({}.{:09})",
@@ -292,7 +323,13 @@ mod tests {
     #[test]
     fn utc_dates() {
         assert_eq!(super::utc(0), "1970-01-01 00:00:00.000000000 UTC");
-        assert_eq!(super::utc(1_765_680_598_123_456_789), "2025-12-14 02:49:58.123456789 UTC");
-        assert_eq!(super::utc(951_782_400_000_000_000), "2000-02-29 00:00:00.000000000 UTC");
+        assert_eq!(
+            super::utc(1_765_680_598_123_456_789),
+            "2025-12-14 02:49:58.123456789 UTC"
+        );
+        assert_eq!(
+            super::utc(951_782_400_000_000_000),
+            "2000-02-29 00:00:00.000000000 UTC"
+        );
     }
 }

@@ -152,7 +152,9 @@ pub struct MetadataFile {
 impl BagMetadata {
     /// The text of `metadata.yaml`.
     pub fn to_file_yaml(&self) -> Result<String, serde_yaml::Error> {
-        serde_yaml::to_string(&MetadataFile { rosbag2_bagfile_information: self.clone() })
+        serde_yaml::to_string(&MetadataFile {
+            rosbag2_bagfile_information: self.clone(),
+        })
     }
     /// The `serialized_metadata` value of the MCAP `rosbag2` record.
     pub fn to_record_yaml(&self) -> Result<String, serde_yaml::Error> {

@@ -122,15 +122,26 @@ impl Default for QosProfile {
 impl QosProfile {
     /// Reliable, volatile, keep last `depth`.
     pub fn reliable(depth: u32) -> Self {
-        QosProfile { depth, ..Self::default() }
+        QosProfile {
+            depth,
+            ..Self::default()
+        }
     }
     /// Best effort, volatile, keep last `depth` (sensor data: depth 5; `/clock`: depth 1).
     pub fn best_effort(depth: u32) -> Self {
-        QosProfile { depth, reliability: Reliability::BestEffort, ..Self::default() }
+        QosProfile {
+            depth,
+            reliability: Reliability::BestEffort,
+            ..Self::default()
+        }
     }
     /// Reliable, transient local, keep last `depth` (latched topics).
     pub fn transient_local(depth: u32) -> Self {
-        QosProfile { depth, durability: Durability::TransientLocal, ..Self::default() }
+        QosProfile {
+            depth,
+            durability: Durability::TransientLocal,
+            ..Self::default()
+        }
     }
 }
 
@@ -197,19 +208,36 @@ impl QosProfile {
         let mut m = Mapping::new();
         m.insert("history".into(), enum_value(format, history.0, history.1));
         m.insert("depth".into(), u64::from(self.depth).into());
-        m.insert("reliability".into(), enum_value(format, reliability.0, reliability.1));
-        m.insert("durability".into(), enum_value(format, durability.0, durability.1));
+        m.insert(
+            "reliability".into(),
+            enum_value(format, reliability.0, reliability.1),
+        );
+        m.insert(
+            "durability".into(),
+            enum_value(format, durability.0, durability.1),
+        );
         m.insert("deadline".into(), duration_value(self.deadline));
         m.insert("lifespan".into(), duration_value(self.lifespan));
-        m.insert("liveliness".into(), enum_value(format, liveliness.0, liveliness.1));
-        m.insert("liveliness_lease_duration".into(), duration_value(self.liveliness_lease_duration));
-        m.insert("avoid_ros_namespace_conventions".into(), self.avoid_ros_namespace_conventions.into());
+        m.insert(
+            "liveliness".into(),
+            enum_value(format, liveliness.0, liveliness.1),
+        );
+        m.insert(
+            "liveliness_lease_duration".into(),
+            duration_value(self.liveliness_lease_duration),
+        );
+        m.insert(
+            "avoid_ros_namespace_conventions".into(),
+            self.avoid_ros_namespace_conventions.into(),
+        );
         Value::Mapping(m)
     }
 
     /// Parses one profile map (either form; unknown values become `Unknown`).
     pub fn from_yaml_value(v: &Value) -> Result<Self, String> {
-        let m = v.as_mapping().ok_or_else(|| format!("a QoS profile must be a map, got {v:?}"))?;
+        let m = v
+            .as_mapping()
+            .ok_or_else(|| format!("a QoS profile must be a map, got {v:?}"))?;
         let get = |k: &str| m.get(Value::String(k.to_string()));
         let mut q = QosProfile::default();
         let token = |k: &str| -> Option<String> {
@@ -269,14 +297,23 @@ impl QosProfile {
 
 fn parse_duration(v: Option<&Value>) -> QosDuration {
     let m = v?.as_mapping()?;
-    let sec = m.get(Value::String("sec".into())).and_then(Value::as_u64).unwrap_or(0);
-    let nsec = m.get(Value::String("nsec".into())).and_then(Value::as_u64).unwrap_or(0);
+    let sec = m
+        .get(Value::String("sec".into()))
+        .and_then(Value::as_u64)
+        .unwrap_or(0);
+    let nsec = m
+        .get(Value::String("nsec".into()))
+        .and_then(Value::as_u64)
+        .unwrap_or(0);
     if sec >= INFINITE_SEC || (sec == 0 && nsec == 0) {
         // rosbag2 writes 0/0 for "default" and the infinite marker for infinite; both mean
         // "no limit" to a publisher.
         return None;
     }
-    Some(std::time::Duration::new(sec, u32::try_from(nsec.min(999_999_999)).unwrap_or(0)))
+    Some(std::time::Duration::new(
+        sec,
+        u32::try_from(nsec.min(999_999_999)).unwrap_or(0),
+    ))
 }
 
 /// The profiles as a YAML list value.
@@ -302,7 +339,9 @@ pub fn parse_profiles(v: &Value) -> Result<Vec<QosProfile>, String> {
         Value::Null => Ok(Vec::new()),
         Value::String(s) => parse_profiles_str(s),
         Value::Sequence(items) => items.iter().map(QosProfile::from_yaml_value).collect(),
-        other => Err(format!("offered_qos_profiles must be a list or a string, got {other:?}")),
+        other => Err(format!(
+            "offered_qos_profiles must be a list or a string, got {other:?}"
+        )),
     }
 }
 
@@ -318,6 +357,68 @@ pub fn parse_profiles_str(s: &str) -> Result<Vec<QosProfile>, String> {
     }
 }
 
+/// The ros2-client QoS to publish a recorded topic with (`vsr bag play`). Policies rosbag2
+/// records as system default / unknown / best available become the ROS defaults (reliable,
+/// volatile, automatic); a keep-last depth of 0 becomes 10.
+impl From<&QosProfile> for ros2_client::QosProfile {
+    fn from(q: &QosProfile) -> Self {
+        use ros2_client::qos as r;
+        let depth = if q.depth == 0 { 10 } else { q.depth as usize };
+        ros2_client::QosProfile {
+            reliability: match q.reliability {
+                Reliability::BestEffort => r::Reliability::BestEffort,
+                _ => r::Reliability::Reliable { when_full: r::WhenFull::DEFAULT },
+            },
+            durability: match q.durability {
+                Durability::TransientLocal => r::Durability::TransientLocal,
+                _ => r::Durability::Volatile,
+            },
+            history: match q.history {
+                History::KeepAll => r::History::KeepAll,
+                _ => r::History::KeepLast { depth },
+            },
+            deadline: q.deadline,
+            lifespan: q.lifespan,
+            liveliness: match q.liveliness {
+                Liveliness::ManualByTopic => r::Liveliness::ManualByTopic,
+                _ => r::Liveliness::Automatic,
+            },
+            liveliness_lease: q.liveliness_lease_duration,
+        }
+    }
+}
+
+/// The QoS a ros2-client publisher offers, to record with its topic.
+impl From<&ros2_client::QosProfile> for QosProfile {
+    fn from(q: &ros2_client::QosProfile) -> Self {
+        use ros2_client::qos as r;
+        let (history, depth) = match q.history {
+            r::History::KeepLast { depth } => (History::KeepLast, u32::try_from(depth).unwrap_or(u32::MAX)),
+            r::History::KeepAll => (History::KeepAll, 0),
+        };
+        QosProfile {
+            history,
+            depth,
+            reliability: match q.reliability {
+                r::Reliability::BestEffort => Reliability::BestEffort,
+                r::Reliability::Reliable { .. } => Reliability::Reliable,
+            },
+            durability: match q.durability {
+                r::Durability::Volatile => Durability::Volatile,
+                r::Durability::TransientLocal => Durability::TransientLocal,
+            },
+            deadline: q.deadline,
+            lifespan: q.lifespan,
+            liveliness: match q.liveliness {
+                r::Liveliness::Automatic => Liveliness::Automatic,
+                r::Liveliness::ManualByTopic => Liveliness::ManualByTopic,
+            },
+            liveliness_lease_duration: q.liveliness_lease,
+            avoid_ros_namespace_conventions: false,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -326,7 +427,10 @@ mod tests {
     fn both_forms_roundtrip() {
         let profiles = vec![
             QosProfile::default(),
-            QosProfile { lifespan: Some(std::time::Duration::from_secs(10)), ..QosProfile::transient_local(1000) },
+            QosProfile {
+                lifespan: Some(std::time::Duration::from_secs(10)),
+                ..QosProfile::transient_local(1000)
+            },
             QosProfile::best_effort(1),
         ];
         for f in [QosFormat::Strings, QosFormat::Integers] {
@@ -334,9 +438,29 @@ mod tests {
             assert_eq!(parse_profiles_str(&s), Ok(profiles.clone()), "{s}");
         }
         let s = profiles_to_string(&profiles[..1], QosFormat::Strings);
-        assert!(s.contains("history: keep_last") && s.contains("sec: 9223372036"), "{s}");
+        assert!(
+            s.contains("history: keep_last") && s.contains("sec: 9223372036"),
+            "{s}"
+        );
         let s = profiles_to_string(&profiles[..1], QosFormat::Integers);
-        assert!(s.contains("history: 1") && s.contains("durability: 2"), "{s}");
+        assert!(
+            s.contains("history: 1") && s.contains("durability: 2"),
+            "{s}"
+        );
+    }
+
+    #[test]
+    fn ros2_client_conversion_roundtrips() {
+        for q in [
+            QosProfile::default(),
+            QosProfile::best_effort(5),
+            QosProfile { lifespan: Some(std::time::Duration::from_secs(10)), ..QosProfile::transient_local(1000) },
+        ] {
+            let r: ros2_client::QosProfile = (&q).into();
+            assert_eq!(QosProfile::from(&r), q);
+        }
+        let r: ros2_client::QosProfile = (&QosProfile::best_effort(0)).into();
+        assert_eq!(r.history, ros2_client::qos::History::KeepLast { depth: 10 });
     }
 
     #[test]

@@ -48,7 +48,11 @@ impl ChannelInfo {
 
     fn from_mcap(c: &mcap::Channel<'_>) -> Self {
         let (type_name, schema_encoding, definition) = match &c.schema {
-            Some(s) => (s.name.clone(), s.encoding.clone(), String::from_utf8_lossy(&s.data).into_owned()),
+            Some(s) => (
+                s.name.clone(),
+                s.encoding.clone(),
+                String::from_utf8_lossy(&s.data).into_owned(),
+            ),
             None => (String::new(), String::new(), String::new()),
         };
         let qos = c
@@ -68,7 +72,11 @@ impl ChannelInfo {
             definition,
             message_encoding: c.message_encoding.clone(),
             qos,
-            type_hash: c.metadata.get("topic_type_hash").cloned().unwrap_or_default(),
+            type_hash: c
+                .metadata
+                .get("topic_type_hash")
+                .cloned()
+                .unwrap_or_default(),
             service,
         }
     }
@@ -93,6 +101,17 @@ impl BagMessage {
     /// Decodes the payload as `T` (which must match the channel's type).
     pub fn decode<T: DeserializeOwned>(&self) -> Result<T> {
         Ok(vsr_msgs::cdr::decode(&self.data)?)
+    }
+
+    /// For a service-event message, its `ServiceEventInfo` (event kind, stamp, client, sequence
+    /// number), decoded from the start of the payload; `None` on other channels. Use it to
+    /// pick the requests (`REQUEST_SENT`/`REQUEST_RECEIVED`) to replay, then
+    /// `decode::<vsr_msgs::ServiceEvent<Req, Resp>>()` for the request itself.
+    pub fn service_event_info(&self) -> Option<vsr_msgs::service_msgs::ServiceEventInfo> {
+        if !self.channel.is_service_event() {
+            return None;
+        }
+        vsr_msgs::cdr::decode(&self.data).ok()
     }
 }
 
@@ -122,12 +141,17 @@ pub(crate) fn read_metadata(dir: &Path) -> Result<BagMetadata> {
         return Err(BagError::MissingMetadata(dir.to_path_buf()));
     }
     let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
-    let meta = BagMetadata::from_file_yaml(&text)
-        .map_err(|e| BagError::BadMetadata { path: path.clone(), reason: e.to_string() })?;
+    let meta = BagMetadata::from_file_yaml(&text).map_err(|e| BagError::BadMetadata {
+        path: path.clone(),
+        reason: e.to_string(),
+    })?;
     if meta.storage_identifier != "mcap" {
         return Err(BagError::BadMetadata {
             path,
-            reason: format!("storage_identifier is {:?}; only mcap bags are supported", meta.storage_identifier),
+            reason: format!(
+                "storage_identifier is {:?}; only mcap bags are supported",
+                meta.storage_identifier
+            ),
         });
     }
     Ok(meta)
@@ -142,20 +166,33 @@ pub(crate) fn read_header(path: &Path, bytes: &[u8]) -> Result<(String, String)>
             let n = bytes.len().min(8);
             format!("starts with {:02x?}, not the MCAP magic", &bytes[..n])
         };
-        return Err(BagError::NotMcap { path: path.to_path_buf(), reason });
+        return Err(BagError::NotMcap {
+            path: path.to_path_buf(),
+            reason,
+        });
     }
     let rest = &bytes[MAGIC.len()..];
     if rest.len() < 9 || rest[0] != 0x01 {
-        return Err(BagError::Truncated { path: path.to_path_buf(), reason: "no header record".into() });
+        return Err(BagError::Truncated {
+            path: path.to_path_buf(),
+            reason: "no header record".into(),
+        });
     }
     let len = u64::from_le_bytes(rest[1..9].try_into().unwrap_or([0; 8]));
     let body = usize::try_from(len)
         .ok()
-        .and_then(|l| rest.get(9..9 + l))
-        .ok_or_else(|| BagError::Truncated { path: path.to_path_buf(), reason: "header record cut off".into() })?;
+        .and_then(|l| l.checked_add(9))
+        .and_then(|end| rest.get(9..end))
+        .ok_or_else(|| BagError::Truncated {
+            path: path.to_path_buf(),
+            reason: "header record cut off".into(),
+        })?;
     match mcap::parse_record(0x01, body).map_err(mcap_err(path))? {
         mcap::records::Record::Header(h) => Ok((h.profile, h.library)),
-        _ => Err(BagError::NotMcap { path: path.to_path_buf(), reason: "first record is not a header".into() }),
+        _ => Err(BagError::NotMcap {
+            path: path.to_path_buf(),
+            reason: "first record is not a header".into(),
+        }),
     }
 }
 
@@ -167,15 +204,40 @@ pub(crate) fn load_file(path: &Path) -> Result<LoadedFile> {
     let bytes = std::fs::read(path).map_err(io_err(path))?;
     let (profile, library) = read_header(path, &bytes)?;
     if bytes.len() < 2 * MAGIC.len() || &bytes[bytes.len() - MAGIC.len()..] != MAGIC {
-        return Err(BagError::Truncated { path: path.to_path_buf(), reason: "no end magic (the writer did not close it)".into() });
+        return Err(BagError::Truncated {
+            path: path.to_path_buf(),
+            reason: "no end magic (the writer did not close it)".into(),
+        });
     }
     let summary = match mcap::Summary::read(&bytes).map_err(mcap_err(path))? {
         Some(s) => s,
         None => {
-            return Err(BagError::Truncated { path: path.to_path_buf(), reason: "no summary section".into() })
+            return Err(BagError::Truncated {
+                path: path.to_path_buf(),
+                reason: "no summary section".into(),
+            })
         }
     };
-    Ok(LoadedFile { path: path.to_path_buf(), bytes, summary, profile, library })
+    Ok(LoadedFile {
+        path: path.to_path_buf(),
+        bytes,
+        summary,
+        profile,
+        library,
+    })
+}
+
+impl std::fmt::Debug for BagReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BagReader")
+            .field("path", &self.path)
+            .field(
+                "files",
+                &self.files.iter().map(|f| &f.path).collect::<Vec<_>>(),
+            )
+            .field("channels", &self.channels.len())
+            .finish()
+    }
 }
 
 impl BagReader {
@@ -195,7 +257,10 @@ impl BagReader {
                 meta.relative_file_paths.clone()
             };
             if names.is_empty() {
-                return Err(BagError::BadMetadata { path: path.join("metadata.yaml"), reason: "lists no files".into() });
+                return Err(BagError::BadMetadata {
+                    path: path.join("metadata.yaml"),
+                    reason: "lists no files".into(),
+                });
             }
             for n in names {
                 let f = path.join(&n);
@@ -218,7 +283,10 @@ impl BagReader {
         for (i, p) in file_paths.iter().enumerate() {
             let f = load_file(p)?;
             if f.profile != "ros2" {
-                return Err(BagError::NotRos2 { path: p.clone(), profile: f.profile });
+                return Err(BagError::NotRos2 {
+                    path: p.clone(),
+                    profile: f.profile,
+                });
             }
             let mut ids: Vec<_> = f.summary.channels.keys().copied().collect();
             ids.sort_unstable();
@@ -232,7 +300,13 @@ impl BagReader {
             }
             files.push(f);
         }
-        Ok(BagReader { path, metadata, files, channels, channel_index })
+        Ok(BagReader {
+            path,
+            metadata,
+            files,
+            channels,
+            channel_index,
+        })
     }
 
     /// The path given to [`BagReader::open`].
@@ -243,6 +317,15 @@ impl BagReader {
     /// `metadata.yaml`, when a directory was opened.
     pub fn metadata(&self) -> Option<&BagMetadata> {
         self.metadata.as_ref()
+    }
+
+    /// First and last log time (ns since the epoch) over all files, if there are messages.
+    pub fn time_range(&self) -> Option<(u64, u64)> {
+        let stats = self.files.iter().filter_map(|f| f.summary.stats.as_ref()).filter(|s| s.message_count > 0);
+        stats.fold(None, |acc, s| {
+            let (a, b) = (s.message_start_time, s.message_end_time);
+            Some(acc.map_or((a, b), |(x, y): (u64, u64)| (x.min(a), y.max(b))))
+        })
     }
 
     /// Every channel, one per topic, in order of first appearance.

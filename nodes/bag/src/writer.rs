@@ -300,8 +300,10 @@ impl Sink {
             profiles_to_string(qos, self.version.qos_format()),
         );
         meta.insert("topic_type_hash".to_string(), String::new());
-        let mcap_id =
-            self.mcap()?.add_channel(schema_id, topic, "cdr", &meta).map_err(mcap_err(&path))?;
+        let mcap_id = self
+            .mcap()?
+            .add_channel(schema_id, topic, "cdr", &meta)
+            .map_err(mcap_err(&path))?;
         self.channels.push(ChannelState {
             mcap_id,
             topic: topic.to_string(),
@@ -310,7 +312,8 @@ impl Sink {
             messages: 0,
             service,
         });
-        self.by_topic.insert(topic.to_string(), self.channels.len() - 1);
+        self.by_topic
+            .insert(topic.to_string(), self.channels.len() - 1);
         Ok(ChannelId(self.channels.len() - 1))
     }
 
@@ -323,14 +326,19 @@ impl Sink {
         sequence: u32,
     ) -> Result<()> {
         let path = self.path.clone();
-        let state = self.channels.get(ch.0).ok_or(BagError::UnknownChannel(ch.0))?;
+        let state = self
+            .channels
+            .get(ch.0)
+            .ok_or(BagError::UnknownChannel(ch.0))?;
         let header = mcap::records::MessageHeader {
             channel_id: state.mcap_id,
             sequence,
             log_time,
             publish_time,
         };
-        self.mcap()?.write_to_known_channel(&header, data).map_err(mcap_err(&path))?;
+        self.mcap()?
+            .write_to_known_channel(&header, data)
+            .map_err(mcap_err(&path))?;
         self.channels[ch.0].messages += 1;
         self.messages += 1;
         self.payload_bytes += data.len() as u64;
@@ -386,8 +394,12 @@ impl Sink {
         BagMetadata {
             version: self.version.number(),
             storage_identifier: "mcap".to_string(),
-            duration: Nanoseconds { nanoseconds: duration },
-            starting_time: NanosecondsSinceEpoch { nanoseconds_since_epoch: start },
+            duration: Nanoseconds {
+                nanoseconds: duration,
+            },
+            starting_time: NanosecondsSinceEpoch {
+                nanoseconds_since_epoch: start,
+            },
             message_count: self.messages,
             topics_with_message_count: self
                 .channels
@@ -408,8 +420,12 @@ impl Sink {
             relative_file_paths: vec![file_name.clone()],
             files: vec![FileInformation {
                 path: file_name,
-                starting_time: NanosecondsSinceEpoch { nanoseconds_since_epoch: start },
-                duration: Nanoseconds { nanoseconds: duration },
+                starting_time: NanosecondsSinceEpoch {
+                    nanoseconds_since_epoch: start,
+                },
+                duration: Nanoseconds {
+                    nanoseconds: duration,
+                },
                 message_count: self.messages,
             }],
             custom_data: Some(self.custom_data.clone()),
@@ -425,13 +441,19 @@ impl Sink {
         record.insert("serialized_metadata".to_string(), meta.to_record_yaml()?);
         record.insert("ros_distro".to_string(), self.distro.clone());
         let mut mcap = self.mcap.take().ok_or(BagError::Closed)?;
-        mcap.write_metadata(&mcap::records::Metadata { name: "rosbag2".to_string(), metadata: record })
-            .map_err(mcap_err(&path))?;
+        mcap.write_metadata(&mcap::records::Metadata {
+            name: "rosbag2".to_string(),
+            metadata: record,
+        })
+        .map_err(mcap_err(&path))?;
         mcap.finish().map_err(mcap_err(&path))?;
         // Flush the BufWriter and surface its errors (dropping would swallow them).
         let buf = mcap.into_inner();
         buf.into_inner()
-            .map_err(|e| BagError::Io { path: path.clone(), source: e.into_error() })?
+            .map_err(|e| BagError::Io {
+                path: path.clone(),
+                source: e.into_error(),
+            })?
             .sync_all()
             .map_err(io_err(&path))?;
         Ok(meta)
@@ -524,7 +546,10 @@ impl BagWriter {
             opts.chunk_size,
             opts.custom_data.clone(),
         )?;
-        let shared = Arc::new(Shared { sink: Mutex::new(sink), background_error: Mutex::new(None) });
+        let shared = Arc::new(Shared {
+            sink: Mutex::new(sink),
+            background_error: Mutex::new(None),
+        });
         let half = (opts.flush_interval / 2).max(Duration::from_millis(1));
         let (stop, flusher) = if opts.background_flush {
             let (tx, rx) = mpsc::channel::<()>();
@@ -538,8 +563,10 @@ impl BagWriter {
                         let Some(shared) = weak.upgrade() else { break };
                         let r = shared.lock().flush_if_older(half);
                         if let Err(e) = r {
-                            *shared.background_error.lock().unwrap_or_else(|p| p.into_inner()) =
-                                Some(e.to_string());
+                            *shared
+                                .background_error
+                                .lock()
+                                .unwrap_or_else(|p| p.into_inner()) = Some(e.to_string());
                             break;
                         }
                     }
@@ -549,7 +576,13 @@ impl BagWriter {
         } else {
             (None, None)
         };
-        Ok(BagWriter { shared, dir, flush_interval: opts.flush_interval, stop, flusher })
+        Ok(BagWriter {
+            shared,
+            dir,
+            flush_interval: opts.flush_interval,
+            stop,
+            flusher,
+        })
     }
 
     /// The bag directory.
@@ -558,7 +591,11 @@ impl BagWriter {
     }
 
     fn check_background(&self) -> Result<()> {
-        let e = self.shared.background_error.lock().unwrap_or_else(|p| p.into_inner());
+        let e = self
+            .shared
+            .background_error
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
         match &*e {
             Some(msg) => Err(BagError::Background(msg.clone())),
             None => Ok(()),
@@ -575,11 +612,17 @@ impl BagWriter {
         definition: &str,
         qos: &[QosProfile],
     ) -> Result<ChannelId> {
-        self.shared.lock().add_channel(topic, type_name, "ros2msg", definition, qos, None)
+        self.shared
+            .lock()
+            .add_channel(topic, type_name, "ros2msg", definition, qos, None)
     }
 
     /// Adds a topic of a `vsr_msgs` (or standard) type.
-    pub fn add_topic_for<T: RosInterface>(&self, topic: &str, qos: &[QosProfile]) -> Result<ChannelId> {
+    pub fn add_topic_for<T: RosInterface>(
+        &self,
+        topic: &str,
+        qos: &[QosProfile],
+    ) -> Result<ChannelId> {
         self.add_topic(topic, T::TYPE, &T::definition(), qos)
     }
 
@@ -595,7 +638,10 @@ impl BagWriter {
             &[QosProfile::default()],
             Some(service.to_string()),
         )?;
-        Ok(ServiceChannel { id, _service: PhantomData })
+        Ok(ServiceChannel {
+            id,
+            _service: PhantomData,
+        })
     }
 
     /// Writes a message (CDR-encoded here) with its receive (`log_time`) and send
@@ -615,12 +661,21 @@ impl BagWriter {
 
     /// Writes an already serialized message: encapsulation header + CDR body (as received
     /// from DDS).
-    pub fn write_cdr(&self, ch: ChannelId, data: &[u8], log_time: u64, publish_time: u64) -> Result<()> {
+    pub fn write_cdr(
+        &self,
+        ch: ChannelId,
+        data: &[u8],
+        log_time: u64,
+        publish_time: u64,
+    ) -> Result<()> {
         self.check_background()?;
         let mut sink = self.shared.lock();
         let topic = || sink_topic(&sink, ch);
         if data.len() < 4 {
-            return Err(BagError::BadPayload { topic: topic(), reason: format!("{} bytes", data.len()) });
+            return Err(BagError::BadPayload {
+                topic: topic(),
+                reason: format!("{} bytes", data.len()),
+            });
         }
         if data[0] != 0 || data[1] > 1 {
             return Err(BagError::BadPayload {
@@ -673,7 +728,11 @@ impl BagWriter {
         }
         for &kind in &kinds {
             let is_request = kind <= ServiceEventInfo::REQUEST_RECEIVED;
-            let t = if is_request { call.request_time_ns } else { call.response_time_ns };
+            let t = if is_request {
+                call.request_time_ns
+            } else {
+                call.response_time_ns
+            };
             let event: ServiceEvent<S::Request, S::Response> = ServiceEvent {
                 info: ServiceEventInfo {
                     event_type: kind,
@@ -683,7 +742,11 @@ impl BagWriter {
                     client_gid: call.client_gid,
                     sequence_number: call.sequence_number,
                 },
-                request: if is_request { vec![call.request.clone()] } else { Vec::new() },
+                request: if is_request {
+                    vec![call.request.clone()]
+                } else {
+                    Vec::new()
+                },
                 response: match (is_request, call.response) {
                     (false, Some(r)) => vec![r.clone()],
                     _ => Vec::new(),
@@ -729,7 +792,10 @@ impl BagWriter {
 }
 
 fn sink_topic(sink: &Sink, ch: ChannelId) -> String {
-    sink.channels.get(ch.0).map(|c| c.topic.clone()).unwrap_or_default()
+    sink.channels
+        .get(ch.0)
+        .map(|c| c.topic.clone())
+        .unwrap_or_default()
 }
 
 impl Drop for BagWriter {

@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use ros2_client::{Message, ParameterValue};
 use serde::{Deserialize, Serialize};
-use vsr_ros::{clock::ClockPublisher, qos, shutdown, FailureResponse, NodeSpec, RosNode, Shutdown};
+use vsr_ros::{clock::ClockPublisher, qos, shutdown, NodeSpec, RosNode, Shutdown};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct AddTwoIntsRequest {
@@ -26,11 +26,6 @@ struct AddTwoIntsResponse {
     sum: i64,
 }
 impl Message for AddTwoIntsResponse {}
-impl FailureResponse for AddTwoIntsResponse {
-    fn failure(_message: String) -> Self {
-        AddTwoIntsResponse { sum: 0 }
-    }
-}
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct StringMsg {
@@ -52,8 +47,11 @@ async fn main() -> anyhow::Result<()> {
     let (mut rn, _rest) = RosNode::start(&spec, &argv)?;
     let factor = rn.param_i64("factor").unwrap_or(1);
     let greeting = rn.param_str("greeting").unwrap_or("hello").to_string();
-    let (server, bad, service) =
-        rn.server::<AddTwoIntsRequest, AddTwoIntsResponse>("~/add_two_ints", "example_interfaces", "AddTwoInts")?;
+    let (server, bad, service) = rn.server::<AddTwoIntsRequest, AddTwoIntsResponse>(
+        "~/add_two_ints",
+        "example_interfaces",
+        "AddTwoInts",
+    )?;
     let greet_pub =
         rn.publisher::<StringMsg>("~/greeting", "std_msgs", "String", &qos::ros_default())?;
     let clock = ClockPublisher::new(&mut rn.node)?;
@@ -71,6 +69,7 @@ async fn main() -> anyhow::Result<()> {
         bad,
         Arc::clone(&logger),
         stop.clone(),
+        |_| AddTwoIntsResponse { sum: 0 },
         move |req: AddTwoIntsRequest| async move {
             AddTwoIntsResponse {
                 sum: factor.saturating_mul(req.a.saturating_add(req.b)),
@@ -85,7 +84,9 @@ async fn main() -> anyhow::Result<()> {
             tokio::select! { _ = tick.tick() => {}, _ = s2.wait() => break }
             n += 1;
             clock.publish_secs(n as f64);
-            if let Err(e) = greet_pub.publish(StringMsg { data: format!("{greeting} {n}") }) {
+            if let Err(e) = greet_pub.publish(StringMsg {
+                data: format!("{greeting} {n}"),
+            }) {
                 tracing::debug!("publish: {e:?}");
             }
         }

@@ -17,5 +17,5 @@ pub mod shutdown;
 pub use args::{NodeIdentity, RosArgs};
 pub use node::{NodeError, NodeSpec, RosNode};
 pub use ros2_client;
-pub use server::{serve, FailureResponse};
+pub use server::serve;
 pub use shutdown::{Shutdown, StopReason};

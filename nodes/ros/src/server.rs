@@ -14,12 +14,6 @@ use ros2_client::{dds::rustdds::DomainParticipant, Message, ReadError, Server, S
 use crate::log::RosLogger;
 use crate::shutdown::Shutdown;
 
-/// A response type that can carry a failure (`ok = false`, `message`).
-pub trait FailureResponse {
-    /// The response for a request that could not be served.
-    fn failure(message: String) -> Self;
-}
-
 /// Counts and reports undecodable requests: once per peer participant.
 pub struct BadRequestLog {
     service: String,
@@ -101,16 +95,18 @@ impl BadRequestLog {
     }
 }
 
-/// Serves `server` until `shutdown`, answering each request with `handler`.
+/// Serves `server` until `shutdown`, answering each request with `handler`; a handler that
+/// panics is answered with `failure(reason)`.
 pub async fn serve<Req, Resp, H, Fut>(
     server: Arc<Server<Req, Resp>>,
     mut bad: BadRequestLog,
     logger: Arc<RosLogger>,
     shutdown: Shutdown,
+    failure: fn(String) -> Resp,
     handler: H,
 ) where
     Req: Message + Send + Sync + 'static,
-    Resp: Message + FailureResponse + Send + Sync + 'static,
+    Resp: Message + Send + Sync + 'static,
     H: Fn(Req) -> Fut + Send + Sync + 'static,
     Fut: Future<Output = Resp> + Send + 'static,
 {
@@ -134,7 +130,7 @@ pub async fn serve<Req, Resp, H, Fut>(
                         Ok(r) => r,
                         Err(e) => {
                             lg.error(format!("{name}: handler failed: {e}"));
-                            Resp::failure(format!("internal error while serving {name}: {e}"))
+                            failure(format!("internal error while serving {name}: {e}"))
                         }
                     };
                     if let Err(e) = srv.async_send_response(id, resp).await {

@@ -70,13 +70,17 @@ pub fn run(args: &CalibrateArgs) -> CliResult {
         let terrain = Terrain::parse(name).map_err(anyhow::Error::from)?;
         let (mut squish, mut wobble) = (Vec::new(), Vec::new());
         for chunk in genomes.chunks(40) {
-            for r in pool.install(|| evaluate_batch(chunk, &terrain, &cfg)) {
+            let results = pool.install(|| evaluate_batch(chunk, &terrain, &cfg));
+            for (g, r) in chunk.iter().zip(results) {
                 match r {
                     Ok(ev) => {
                         squish.push(ev.squish);
                         wobble.push(ev.wobble);
                     }
-                    Err(_) => failures += 1,
+                    Err(e) => {
+                        failures += 1;
+                        bar.suspend(|| eprintln!("{name}: genes {:?}: {e}", g.genes()));
+                    }
                 }
             }
             bar.inc(chunk.len() as u64);
@@ -170,8 +174,15 @@ fn round_up_2sig(x: f64) -> f64 {
     if !(x.is_finite() && x > 0.0) {
         return x;
     }
-    let scale = 10f64.powf(x.log10().floor() - 1.0);
-    (x / scale).ceil() * scale
+    // Dividing by an exact power of ten gives the double nearest the short decimal.
+    let digits = 1 - x.log10().floor() as i32;
+    if digits >= 0 {
+        let m = 10f64.powi(digits);
+        (x * m).ceil() / m
+    } else {
+        let m = 10f64.powi(-digits);
+        (x / m).ceil() * m
+    }
 }
 
 #[cfg(test)]
@@ -180,9 +191,11 @@ mod tests {
 
     #[test]
     fn rounding_covers_the_value() {
-        for x in [0.0123, 1.234, 0.09, 17.0, 0.1] {
+        for x in [0.0123, 1.234, 0.09, 17.0, 0.1, 1.3584, 1234.5] {
             let r = round_up_2sig(x);
             assert!(r >= x && r <= x * 1.1 + 1e-12, "{x} -> {r}");
         }
+        assert_eq!(round_up_2sig(1.3584).to_string(), "1.4");
+        assert_eq!(round_up_2sig(0.1590).to_string(), "0.16");
     }
 }

@@ -37,7 +37,8 @@ impl Progress for Bar {
         self.0.inc(n);
     }
     fn message(&self, msg: &str) {
-        self.0.println(msg);
+        // `println` is silent when the bar is hidden (not a terminal); news must still show.
+        self.0.suspend(|| eprintln!("{msg}"));
     }
 }
 

@@ -12,13 +12,19 @@ use vsr_msgs::{
     ArchiveSummary, EvaluateRequest, EvaluateResponse, Gait, GetArchiveResponse, GetGaitResponse,
     ListArchivesResponse, OptimiseResponse, RunGaitResponse,
 };
-use vsr_ros::{graph, qos, FailureResponse, Shutdown};
+use vsr_ros::{graph, qos, Shutdown};
 
 use super::engine;
 
+/// A service response that can carry a failure (`ok = false`, `message`).
+pub trait Failure {
+    /// The response for a request that could not be served.
+    fn failure(message: String) -> Self;
+}
+
 macro_rules! failure {
     ($($t:ty),*) => {$(
-        impl FailureResponse for $t {
+        impl Failure for $t {
             fn failure(message: String) -> Self {
                 Self { ok: false, message, ..Default::default() }
             }
@@ -31,9 +37,14 @@ failure!(
     GetGaitResponse,
     ListArchivesResponse,
     GetArchiveResponse,
-    RunGaitResponse,
     StoreArchiveResponse
 );
+
+impl Failure for RunGaitResponse {
+    fn failure(message: String) -> Self {
+        Self { ok: false, message }
+    }
+}
 
 /// Request of `vsr_msgs/srv/StoreArchive` (optimiser → repertoire): a finished archive.
 ///
@@ -180,12 +191,10 @@ impl SimPool {
             );
             match c {
                 Ok(c) => {
-                    let ready = tokio::time::timeout(
-                        Duration::from_secs(10),
-                        c.wait_for_service(&node),
-                    )
-                    .await
-                    .is_ok();
+                    let ready =
+                        tokio::time::timeout(Duration::from_secs(10), c.wait_for_service(&node))
+                            .await
+                            .is_ok();
                     if ready {
                         tracing::info!("sim node {name} joined the pool");
                         clients.insert(name.clone(), Arc::new(c));

@@ -253,8 +253,12 @@ pub fn validate_optimise(
 /// An empty archive over the preset's descriptor bounds.
 pub fn new_archive(cfg: &EvalConfig) -> Result<GridArchive, String> {
     let b = cfg.preset.descriptor_bounds;
-    GridArchive::new(&ARCHIVE_SHAPE, &[(b[0][0], b[0][1]), (b[1][0], b[1][1])], CellRule::Qdpy)
-        .map_err(|e| format!("archive: {e}"))
+    GridArchive::new(
+        &ARCHIVE_SHAPE,
+        &[(b[0][0], b[0][1]), (b[1][0], b[1][1])],
+        CellRule::Qdpy,
+    )
+    .map_err(|e| format!("archive: {e}"))
 }
 
 /// Builds the optimiser of a spec.
@@ -382,8 +386,12 @@ mod tests {
         assert!(err(mk("flat", 0.0, vec![])).contains("empty batch"));
         assert!(err(mk("flat", f64::NAN, vec![gait(ok.clone())])).contains("duration"));
         assert!(err(mk("flat", -1.0, vec![gait(ok.clone())])).contains("duration"));
-        assert!(err(mk("flat", 0.0, vec![gait(vec![0.5, f64::NAN, 0.5, 0.5, 0.5])]))
-            .contains("gene 1"));
+        assert!(err(mk(
+            "flat",
+            0.0,
+            vec![gait(vec![0.5, f64::NAN, 0.5, 0.5, 0.5])]
+        ))
+        .contains("gene 1"));
         assert!(err(mk("flat", 0.0, vec![gait(vec![0.5, 0.5, 0.5, 0.5, 7.0])])).contains("gene 4"));
         assert!(err(mk("flat", 0.0, vec![gait(vec![0.5; 3])])).contains("expected 5 genes"));
         assert!(err(mk("flat", 0.0, vec![gait(ok.clone()); 101])).contains("limit"));

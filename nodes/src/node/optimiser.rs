@@ -18,9 +18,11 @@ use std::time::Duration;
 use ros2_client::{Client, Node, ParameterValue, Publisher};
 use tokio::sync::{mpsc, oneshot, Mutex};
 use vsr_msgs::{OptimisationProgress, OptimiseRequest, OptimiseResponse};
-use vsr_ros::{log::RosLogger, qos, serve, shutdown, FailureResponse, NodeSpec, RosNode, Shutdown};
+use vsr_ros::{log::RosLogger, qos, serve, shutdown, NodeSpec, RosNode, Shutdown};
 
-use super::common::{names, wait_service, SimPool, StoreArchiveRequest, StoreArchiveResponse};
+use super::common::{
+    names, wait_service, Failure, SimPool, StoreArchiveRequest, StoreArchiveResponse,
+};
 use super::engine::{self, OptimSpec};
 use super::store::slug;
 
@@ -52,7 +54,10 @@ pub fn run_optimiser(args: Vec<String>) -> anyhow::Result<()> {
 
 fn secs(rn: &RosNode, name: &str, default: f64) -> anyhow::Result<Duration> {
     let v = rn.param_f64(name).unwrap_or(default);
-    anyhow::ensure!(v.is_finite() && v > 0.0 && v < 1e6, "parameter {name} = {v} is not a positive number of seconds");
+    anyhow::ensure!(
+        v.is_finite() && v > 0.0 && v < 1e6,
+        "parameter {name} = {v} is not a positive number of seconds"
+    );
     Ok(Duration::from_secs_f64(v))
 }
 
@@ -68,16 +73,24 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
             ("eval_timeout_s".into(), ParameterValue::Double(120.0)),
             ("discover_timeout_s".into(), ParameterValue::Double(20.0)),
             ("store_timeout_s".into(), ParameterValue::Double(30.0)),
-            ("service_mapping".into(), ParameterValue::String(String::new())),
+            (
+                "service_mapping".into(),
+                ParameterValue::String(String::new()),
+            ),
         ],
     };
     let (mut rn, rest) = RosNode::start(&spec, &argv)?;
     anyhow::ensure!(rest.is_empty(), "unknown arguments: {rest:?}");
     let episode_s = engine::check_duration(rn.param_f64("episode_s").unwrap_or(25.0))
         .map_err(|e| anyhow::anyhow!("parameter episode_s: {e}"))?;
-    let max_budget = u32::try_from(rn.param_i64("max_budget").unwrap_or(100_000).clamp(1, i64::from(engine::MAX_BUDGET)))
-        .unwrap_or(engine::MAX_BUDGET);
-    let queue_limit = usize::try_from(rn.param_i64("queue_limit").unwrap_or(16).max(1)).unwrap_or(16);
+    let max_budget = u32::try_from(
+        rn.param_i64("max_budget")
+            .unwrap_or(100_000)
+            .clamp(1, i64::from(engine::MAX_BUDGET)),
+    )
+    .unwrap_or(engine::MAX_BUDGET);
+    let queue_limit =
+        usize::try_from(rn.param_i64("queue_limit").unwrap_or(16).max(1)).unwrap_or(16);
     let in_process = rn.param_bool("in_process").unwrap_or(false);
     let chunk_timeout = secs(&rn, "eval_timeout_s", 120.0)?;
     let discover_timeout = secs(&rn, "discover_timeout_s", 20.0)?;
@@ -102,12 +115,22 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
     let mapping = rn.mapping;
     let context = rn.context.clone();
     let node = Arc::new(Mutex::new(rn.node));
-    let mut pool = SimPool::new(Arc::clone(&node), context, mapping, in_process, stop.clone());
+    let mut pool = SimPool::new(
+        Arc::clone(&node),
+        context,
+        mapping,
+        in_process,
+        stop.clone(),
+    );
     pool.chunk_timeout = chunk_timeout;
     pool.discover_timeout = discover_timeout;
     logger.info(format!(
         "optimiser up: {srv_name}, evaluating {}, episodes {episode_s} s, mapping {mapping:?}",
-        if in_process { "in-process" } else { "on sim nodes (/vsr/sim_*/evaluate)" }
+        if in_process {
+            "in-process"
+        } else {
+            "on sim nodes (/vsr/sim_*/evaluate)"
+        }
     ));
 
     let (tx, mut rx) = mpsc::channel::<Job>(queue_limit);
@@ -142,6 +165,7 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
         bad,
         Arc::clone(&logger),
         stop.clone(),
+        OptimiseResponse::failure,
         move |req: OptimiseRequest| {
             let checked = engine::validate_optimise(&req, episode_s, max_budget);
             let tx = tx.clone();
@@ -162,10 +186,11 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
                     .map(|d| d.as_secs())
                     .unwrap_or(0);
                 let id = format!(
-                    "{}-{}-s{}-{stamp}-{n}",
+                    "{}-{}-s{}-{stamp}-{}-{n}",
                     slug(&spec.terrain_name),
                     spec.algorithm.name(),
-                    spec.seed
+                    spec.seed,
+                    std::process::id()
                 );
                 let (rtx, rrx) = oneshot::channel();
                 let position = queued.fetch_add(1, Ordering::SeqCst);
@@ -204,7 +229,14 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
 }
 
 impl Worker {
-    fn publish(&self, id: &str, spec: &OptimSpec, opt: &dyn optim::Optimizer, done: bool, msg: &str) {
+    fn publish(
+        &self,
+        id: &str,
+        spec: &OptimSpec,
+        opt: &dyn optim::Optimizer,
+        done: bool,
+        msg: &str,
+    ) {
         let a = opt.archive();
         let p = OptimisationProgress {
             job_id: id.into(),
@@ -263,7 +295,11 @@ impl Worker {
                 Ok(g) => g,
                 Err(m) => return fail(m),
             };
-            let results = match self.pool.evaluate(&spec.terrain_spec, spec.episode_s, &genes).await {
+            let results = match self
+                .pool
+                .evaluate(&spec.terrain_spec, spec.episode_s, &genes)
+                .await
+            {
                 Ok(r) => r,
                 Err(m) => {
                     self.publish(&job.id, spec, opt.as_ref(), true, &m);
@@ -311,7 +347,14 @@ impl Worker {
             created,
             &archive,
         );
-        if !wait_service(&self.store, &self.node, names::STORE_ARCHIVE, self.store_timeout).await {
+        if !wait_service(
+            &self.store,
+            &self.node,
+            names::STORE_ARCHIVE,
+            self.store_timeout,
+        )
+        .await
+        {
             return OptimiseResponse {
                 ok: false,
                 message: format!(
@@ -323,7 +366,9 @@ impl Worker {
                 summary: local,
             };
         }
-        match vsr_ros::client::call(&self.store, names::STORE_ARCHIVE, req, self.store_timeout).await {
+        match vsr_ros::client::call(&self.store, names::STORE_ARCHIVE, req, self.store_timeout)
+            .await
+        {
             Ok(r) if r.ok => OptimiseResponse {
                 ok: true,
                 message: format!("done: {evaluations} evaluations, stored as {}", job.id),

@@ -27,9 +27,9 @@ use vsr_msgs::{
     Elite, Gait, GetArchiveRequest, GetArchiveResponse, GetGaitRequest, GetGaitResponse,
     ListArchivesRequest, ListArchivesResponse, TerrainReport,
 };
-use vsr_ros::{log::RosLogger, qos, serve, shutdown, FailureResponse, NodeSpec, RosNode, Shutdown};
+use vsr_ros::{log::RosLogger, qos, serve, shutdown, NodeSpec, RosNode, Shutdown};
 
-use super::common::{names, SimPool, StoreArchiveRequest, StoreArchiveResponse};
+use super::common::{names, Failure, SimPool, StoreArchiveRequest, StoreArchiveResponse};
 use super::engine;
 use super::store::{valid_id, Store, StoredArchive, FORMAT};
 
@@ -54,7 +54,15 @@ impl Repertoire {
 }
 
 fn summary_of(a: &StoredArchive) -> vsr_msgs::ArchiveSummary {
-    engine::summary(&a.id, &a.terrain, &a.algorithm, a.seed, a.evaluations, a.created_ns, &a.archive)
+    engine::summary(
+        &a.id,
+        &a.terrain,
+        &a.algorithm,
+        a.seed,
+        a.evaluations,
+        a.created_ns,
+        &a.archive,
+    )
 }
 
 /// `get_gait`: from the archive for that terrain, the cache, or a transfer.
@@ -93,7 +101,11 @@ pub async fn get_gait(state: &Mutex<Repertoire>, pool: &SimPool, terrain: &str) 
         let c: Vec<(String, f64, optim::Elite)> = st
             .store
             .all()
-            .flat_map(|a| a.archive.elites().map(move |e| (a.id.clone(), a.episode_s, e.clone())))
+            .flat_map(|a| {
+                a.archive
+                    .elites()
+                    .map(move |e| (a.id.clone(), a.episode_s, e.clone()))
+            })
             .collect();
         (c, st.generation)
     };
@@ -104,8 +116,13 @@ pub async fn get_gait(state: &Mutex<Repertoire>, pool: &SimPool, terrain: &str) 
     groups.dedup();
     let t0 = std::time::Instant::now();
     for d in groups {
-        let idx: Vec<usize> = (0..candidates.len()).filter(|&i| candidates[i].1 == d).collect();
-        let genes: Vec<Vec<f64>> = idx.iter().map(|&i| candidates[i].2.genome.clone()).collect();
+        let idx: Vec<usize> = (0..candidates.len())
+            .filter(|&i| candidates[i].1 == d)
+            .collect();
+        let genes: Vec<Vec<f64>> = idx
+            .iter()
+            .map(|&i| candidates[i].2.genome.clone())
+            .collect();
         match pool.evaluate(terrain, d, &genes).await {
             Ok(r) => {
                 for (k, e) in idx.iter().zip(r) {
@@ -152,7 +169,10 @@ pub async fn get_gait(state: &Mutex<Repertoire>, pool: &SimPool, terrain: &str) 
 }
 
 /// `store_archive`: validates and stores an archive (file first; nothing is lost on failure).
-pub async fn store_archive(state: &Mutex<Repertoire>, req: StoreArchiveRequest) -> StoreArchiveResponse {
+pub async fn store_archive(
+    state: &Mutex<Repertoire>,
+    req: StoreArchiveRequest,
+) -> StoreArchiveResponse {
     let check = || -> Result<StoredArchive, String> {
         if !valid_id(&req.id) {
             return Err(format!("bad archive id {:?}", req.id));
@@ -160,9 +180,13 @@ pub async fn store_archive(state: &Mutex<Repertoire>, req: StoreArchiveRequest) 
         let t = engine::parse_terrain(&req.terrain)?;
         let alg = engine::Algorithm::parse(&req.algorithm)?;
         let episode_s = engine::check_duration(req.episode_s)?;
-        let archive = GridArchive::from_json(&req.archive_json).map_err(|e| format!("archive_json: {e}"))?;
+        let archive =
+            GridArchive::from_json(&req.archive_json).map_err(|e| format!("archive_json: {e}"))?;
         if archive.descriptor_len() != 2 {
-            return Err(format!("archive has {} descriptors, expected 2 (squish, wobble)", archive.descriptor_len()));
+            return Err(format!(
+                "archive has {} descriptors, expected 2 (squish, wobble)",
+                archive.descriptor_len()
+            ));
         }
         let created_ns = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
@@ -218,7 +242,11 @@ pub async fn get_archive(state: &Mutex<Repertoire>, id: &str) -> GetArchiveRespo
             ok: true,
             message: String::new(),
             summary: summary_of(a),
-            elites: a.archive.elites().map(|e| engine::elite_msg(e, GeneMapping::default())).collect(),
+            elites: a
+                .archive
+                .elites()
+                .map(|e| engine::elite_msg(e, GeneMapping::default()))
+                .collect(),
         },
         None => {
             let known: Vec<&str> = st.store.all().map(|a| a.id.as_str()).collect();
@@ -246,7 +274,10 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
             ("in_process".into(), ParameterValue::Boolean(false)),
             ("eval_timeout_s".into(), ParameterValue::Double(120.0)),
             ("discover_timeout_s".into(), ParameterValue::Double(20.0)),
-            ("service_mapping".into(), ParameterValue::String(String::new())),
+            (
+                "service_mapping".into(),
+                ParameterValue::String(String::new()),
+            ),
         ],
     };
     let (mut rn, rest) = RosNode::start(&spec, &argv)?;
@@ -256,20 +287,37 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     let eval_timeout = rn.param_f64("eval_timeout_s").unwrap_or(120.0);
     let discover_timeout = rn.param_f64("discover_timeout_s").unwrap_or(20.0);
     anyhow::ensure!(
-        [eval_timeout, discover_timeout].iter().all(|v| v.is_finite() && *v > 0.0 && *v < 1e6),
+        [eval_timeout, discover_timeout]
+            .iter()
+            .all(|v| v.is_finite() && *v > 0.0 && *v < 1e6),
         "eval_timeout_s and discover_timeout_s must be positive seconds"
     );
 
-    let (gg, gg_bad, _) = rn.server::<GetGaitRequest, GetGaitResponse>("~/get_gait", "vsr_msgs", "GetGait")?;
-    let (la, la_bad, _) =
-        rn.server::<ListArchivesRequest, ListArchivesResponse>("~/list_archives", "vsr_msgs", "ListArchives")?;
-    let (ga, ga_bad, _) =
-        rn.server::<GetArchiveRequest, GetArchiveResponse>("~/get_archive", "vsr_msgs", "GetArchive")?;
-    let (sa, sa_bad, _) =
-        rn.server::<StoreArchiveRequest, StoreArchiveResponse>("~/store_archive", "vsr_msgs", "StoreArchive")?;
-    let gait_pub: Publisher<Gait> = rn.publisher(names::GAIT, "vsr_msgs", "Gait", &qos::latched())?;
-    let terrain_sub =
-        rn.subscription::<TerrainReport>(names::TERRAIN, "vsr_msgs", "TerrainReport", &qos::ros_default())?;
+    let (gg, gg_bad, _) =
+        rn.server::<GetGaitRequest, GetGaitResponse>("~/get_gait", "vsr_msgs", "GetGait")?;
+    let (la, la_bad, _) = rn.server::<ListArchivesRequest, ListArchivesResponse>(
+        "~/list_archives",
+        "vsr_msgs",
+        "ListArchives",
+    )?;
+    let (ga, ga_bad, _) = rn.server::<GetArchiveRequest, GetArchiveResponse>(
+        "~/get_archive",
+        "vsr_msgs",
+        "GetArchive",
+    )?;
+    let (sa, sa_bad, _) = rn.server::<StoreArchiveRequest, StoreArchiveResponse>(
+        "~/store_archive",
+        "vsr_msgs",
+        "StoreArchive",
+    )?;
+    let gait_pub: Publisher<Gait> =
+        rn.publisher(names::GAIT, "vsr_msgs", "Gait", &qos::latched())?;
+    let terrain_sub = rn.subscription::<TerrainReport>(
+        names::TERRAIN,
+        "vsr_msgs",
+        "TerrainReport",
+        &qos::ros_default(),
+    )?;
     let _spin = rn.spawn_spinner()?;
     let logger = Arc::clone(&rn.logger);
 
@@ -297,47 +345,80 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     let mut tasks = Vec::new();
     {
         let (st, p, lg) = (Arc::clone(&state), Arc::clone(&pool), Arc::clone(&logger));
-        tasks.push(tokio::spawn(serve(Arc::new(gg), gg_bad, Arc::clone(&logger), stop.clone(), move |req: GetGaitRequest| {
-            let (st, p, lg) = (Arc::clone(&st), Arc::clone(&p), Arc::clone(&lg));
-            async move {
-                let r = get_gait(&st, &p, &req.terrain).await;
-                log_result(&lg, "get_gait", &req.terrain, r.ok, &r.message);
-                r
-            }
-        })));
+        tasks.push(tokio::spawn(serve(
+            Arc::new(gg),
+            gg_bad,
+            Arc::clone(&logger),
+            stop.clone(),
+            GetGaitResponse::failure,
+            move |req: GetGaitRequest| {
+                let (st, p, lg) = (Arc::clone(&st), Arc::clone(&p), Arc::clone(&lg));
+                async move {
+                    let r = get_gait(&st, &p, &req.terrain).await;
+                    log_result(&lg, "get_gait", &req.terrain, r.ok, &r.message);
+                    r
+                }
+            },
+        )));
     }
     {
         let st = Arc::clone(&state);
-        tasks.push(tokio::spawn(serve(Arc::new(la), la_bad, Arc::clone(&logger), stop.clone(), move |_req: ListArchivesRequest| {
-            let st = Arc::clone(&st);
-            async move { list_archives(&st).await }
-        })));
+        tasks.push(tokio::spawn(serve(
+            Arc::new(la),
+            la_bad,
+            Arc::clone(&logger),
+            stop.clone(),
+            ListArchivesResponse::failure,
+            move |_req: ListArchivesRequest| {
+                let st = Arc::clone(&st);
+                async move { list_archives(&st).await }
+            },
+        )));
     }
     {
         let (st, lg) = (Arc::clone(&state), Arc::clone(&logger));
-        tasks.push(tokio::spawn(serve(Arc::new(ga), ga_bad, Arc::clone(&logger), stop.clone(), move |req: GetArchiveRequest| {
-            let (st, lg) = (Arc::clone(&st), Arc::clone(&lg));
-            async move {
-                let r = get_archive(&st, &req.id).await;
-                log_result(&lg, "get_archive", &req.id, r.ok, &r.message);
-                r
-            }
-        })));
+        tasks.push(tokio::spawn(serve(
+            Arc::new(ga),
+            ga_bad,
+            Arc::clone(&logger),
+            stop.clone(),
+            GetArchiveResponse::failure,
+            move |req: GetArchiveRequest| {
+                let (st, lg) = (Arc::clone(&st), Arc::clone(&lg));
+                async move {
+                    let r = get_archive(&st, &req.id).await;
+                    log_result(&lg, "get_archive", &req.id, r.ok, &r.message);
+                    r
+                }
+            },
+        )));
     }
     {
         let (st, lg) = (Arc::clone(&state), Arc::clone(&logger));
-        tasks.push(tokio::spawn(serve(Arc::new(sa), sa_bad, Arc::clone(&logger), stop.clone(), move |req: StoreArchiveRequest| {
-            let (st, lg) = (Arc::clone(&st), Arc::clone(&lg));
-            async move {
-                let id = req.id.clone();
-                let r = store_archive(&st, req).await;
-                log_result(&lg, "store_archive", &id, r.ok, &r.message);
-                r
-            }
-        })));
+        tasks.push(tokio::spawn(serve(
+            Arc::new(sa),
+            sa_bad,
+            Arc::clone(&logger),
+            stop.clone(),
+            StoreArchiveResponse::failure,
+            move |req: StoreArchiveRequest| {
+                let (st, lg) = (Arc::clone(&st), Arc::clone(&lg));
+                async move {
+                    let id = req.id.clone();
+                    let r = store_archive(&st, req).await;
+                    log_result(&lg, "store_archive", &id, r.ok, &r.message);
+                    r
+                }
+            },
+        )));
     }
     {
-        let (st, p, lg, s) = (Arc::clone(&state), Arc::clone(&pool), Arc::clone(&logger), stop.clone());
+        let (st, p, lg, s) = (
+            Arc::clone(&state),
+            Arc::clone(&pool),
+            Arc::clone(&logger),
+            stop.clone(),
+        );
         tasks.push(tokio::spawn(async move {
             let stream = terrain_sub.async_stream();
             futures::pin_mut!(stream);
@@ -353,12 +434,18 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
                 };
                 let r = get_gait(&st, &p, &report.terrain).await;
                 if r.ok {
-                    lg.info(format!("terrain {}: publishing gait ({}, fitness {:.4})", report.terrain, r.source, r.elite.fitness));
+                    lg.info(format!(
+                        "terrain {}: publishing gait ({}, fitness {:.4})",
+                        report.terrain, r.source, r.elite.fitness
+                    ));
                     if let Err(e) = gait_pub.publish(r.elite.gait) {
                         lg.warn(format!("cannot publish {}: {e:?}", names::GAIT));
                     }
                 } else {
-                    lg.warn(format!("terrain report {:?}: {}", report.terrain, r.message));
+                    lg.warn(format!(
+                        "terrain report {:?}: {}",
+                        report.terrain, r.message
+                    ));
                 }
             }
         }));

@@ -29,9 +29,9 @@ use vsr_msgs::{
     EvaluateRequest, EvaluateResponse, Gait, RobotState, RunGaitRequest, RunGaitResponse,
     TerrainReport, VoxelState,
 };
-use vsr_ros::{clock::ClockPublisher, qos, serve, shutdown, FailureResponse, NodeSpec, RosNode, Shutdown};
+use vsr_ros::{clock::ClockPublisher, qos, serve, shutdown, NodeSpec, RosNode, Shutdown};
 
-use super::common::{names, take_option};
+use super::common::{names, take_option, Failure};
 use super::engine;
 
 /// The gait the live robot starts with.
@@ -71,9 +71,18 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
             ("rate".into(), ParameterValue::Double(1.0)),
             ("publish_hz".into(), ParameterValue::Double(20.0)),
             ("episode_s".into(), ParameterValue::Double(25.0)),
-            ("max_batch".into(), ParameterValue::Integer(engine::MAX_BATCH as i64)),
-            ("genes".into(), ParameterValue::DoubleArray(DEFAULT_GENES.to_vec())),
-            ("service_mapping".into(), ParameterValue::String(String::new())),
+            (
+                "max_batch".into(),
+                ParameterValue::Integer(engine::MAX_BATCH as i64),
+            ),
+            (
+                "genes".into(),
+                ParameterValue::DoubleArray(DEFAULT_GENES.to_vec()),
+            ),
+            (
+                "service_mapping".into(),
+                ParameterValue::String(String::new()),
+            ),
         ],
     };
     let (mut rn, rest) = RosNode::start(&spec, &argv)?;
@@ -81,10 +90,17 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
     let episode_s = engine::check_duration(rn.param_f64("episode_s").unwrap_or(25.0))
         .map_err(|e| anyhow::anyhow!("parameter episode_s: {e}"))?;
     let rate = rn.param_f64("rate").unwrap_or(1.0);
-    anyhow::ensure!(rate.is_finite() && (0.0..=100.0).contains(&rate), "parameter rate {rate} not in [0, 100]");
+    anyhow::ensure!(
+        rate.is_finite() && (0.0..=100.0).contains(&rate),
+        "parameter rate {rate} not in [0, 100]"
+    );
     let hz = rn.param_f64("publish_hz").unwrap_or(20.0);
-    anyhow::ensure!(hz.is_finite() && hz > 0.0 && hz <= 1000.0, "parameter publish_hz {hz} not in (0, 1000]");
-    let max_batch = usize::try_from(rn.param_i64("max_batch").unwrap_or(10_000).max(1)).unwrap_or(1);
+    anyhow::ensure!(
+        hz.is_finite() && hz > 0.0 && hz <= 1000.0,
+        "parameter publish_hz {hz} not in (0, 1000]"
+    );
+    let max_batch =
+        usize::try_from(rn.param_i64("max_batch").unwrap_or(10_000).max(1)).unwrap_or(1);
     let terrain = engine::parse_terrain(rn.param_str("terrain").unwrap_or("flat"))
         .map_err(|e| anyhow::anyhow!("parameter {e}"))?;
     let genes = match rn.param("genes") {
@@ -97,8 +113,12 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
         rn.server::<EvaluateRequest, EvaluateResponse>("~/evaluate", "vsr_msgs", "Evaluate")?;
     let (run_srv, run_bad, _) =
         rn.server::<RunGaitRequest, RunGaitResponse>("~/run_gait", "vsr_msgs", "RunGait")?;
-    let state_pub =
-        rn.publisher::<RobotState>(names::ROBOT_STATE, "vsr_msgs", "RobotState", &qos::ros_default())?;
+    let state_pub = rn.publisher::<RobotState>(
+        names::ROBOT_STATE,
+        "vsr_msgs",
+        "RobotState",
+        &qos::ros_default(),
+    )?;
     let marker_pub = rn.publisher::<MarkerArray>(
         names::MARKERS,
         "visualization_msgs",
@@ -107,8 +127,12 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
     )?;
     let clock = ClockPublisher::new(&mut rn.node)?;
     let gait_sub = rn.subscription::<Gait>(names::GAIT, "vsr_msgs", "Gait", &qos::latched())?;
-    let terrain_sub =
-        rn.subscription::<TerrainReport>(names::TERRAIN, "vsr_msgs", "TerrainReport", &qos::ros_default())?;
+    let terrain_sub = rn.subscription::<TerrainReport>(
+        names::TERRAIN,
+        "vsr_msgs",
+        "TerrainReport",
+        &qos::ros_default(),
+    )?;
     let _spin = rn.spawn_spinner()?;
     let logger = Arc::clone(&rn.logger);
     logger.info(format!(
@@ -132,6 +156,7 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
         eval_bad,
         Arc::clone(&logger),
         stop.clone(),
+        EvaluateResponse::failure,
         move |req: EvaluateRequest| {
             let lg = Arc::clone(&lg);
             async move {
@@ -145,9 +170,13 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
                         let t = job.terrain.name().to_string();
                         let d = job.cfg.duration_s;
                         let t0 = Instant::now();
-                        match tokio::task::spawn_blocking(move || engine::run_eval_job(&job)).await {
+                        match tokio::task::spawn_blocking(move || engine::run_eval_job(&job)).await
+                        {
                             Ok(results) => {
-                                lg.debug(format!("evaluated {n} gaits on {t} in {:?}", t0.elapsed()));
+                                lg.debug(format!(
+                                    "evaluated {n} gaits on {t} in {:?}",
+                                    t0.elapsed()
+                                ));
                                 EvaluateResponse {
                                     ok: true,
                                     message: format!("{n} gaits evaluated on {t}, {d} s episodes"),
@@ -169,6 +198,7 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
         run_bad,
         Arc::clone(&logger),
         stop.clone(),
+        RunGaitResponse::failure,
         move |req: RunGaitRequest| {
             let r = apply_run_gait(&lv, &req);
             if let Err(m) = &r {
@@ -176,7 +206,10 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
             }
             async move {
                 match r {
-                    Ok(m) => RunGaitResponse { ok: true, message: m },
+                    Ok(m) => RunGaitResponse {
+                        ok: true,
+                        message: m,
+                    },
                     Err(m) => RunGaitResponse::failure(m),
                 }
             }
@@ -266,12 +299,20 @@ fn apply_run_gait(live: &Mutex<LiveCmd>, req: &RunGaitRequest) -> Result<String,
     let genome = if req.gait.genes.is_empty() {
         None
     } else {
-        Some(Genome::new(req.gait.genes.clone(), &Shape::biped()).map_err(|e| format!("gait: {e}"))?)
+        Some(
+            Genome::new(req.gait.genes.clone(), &Shape::biped())
+                .map_err(|e| format!("gait: {e}"))?,
+        )
     };
     if !(req.rate.is_finite() && (0.0..=100.0).contains(&req.rate)) {
-        return Err(format!("rate {} is not in [0, 100] (0 keeps the current rate)", req.rate));
+        return Err(format!(
+            "rate {} is not in [0, 100] (0 keeps the current rate)",
+            req.rate
+        ));
     }
-    let mut c = live.lock().map_err(|_| "live robot state poisoned".to_string())?;
+    let mut c = live
+        .lock()
+        .map_err(|_| "live robot state poisoned".to_string())?;
     let mut msg = Vec::new();
     if let Some(t) = terrain {
         msg.push(format!("terrain {}", t.name()));
@@ -301,7 +342,11 @@ struct LivePubs {
 }
 
 fn point(p: [f64; 2]) -> Point {
-    Point { x: p[0], y: p[1], z: 0.0 }
+    Point {
+        x: p[0],
+        y: p[1],
+        z: 0.0,
+    }
 }
 
 fn live_loop(
@@ -426,10 +471,19 @@ fn base_marker(header: &Header, ns: &str, id: i32, type_: i32) -> Marker {
         type_,
         action: Marker::ADD,
         pose: Pose {
-            orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 },
+            orientation: Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            },
             ..Default::default()
         },
-        scale: Vector3 { x: 0.01, y: 0.01, z: 0.01 },
+        scale: Vector3 {
+            x: 0.01,
+            y: 0.01,
+            z: 0.01,
+        },
         color: color(1.0, 1.0, 1.0),
         ..Default::default()
     }
@@ -460,7 +514,11 @@ fn markers(header: &Header, frame: &sim_core::TraceFrame, terrain: &Terrain) -> 
         .collect();
     let mut centre = base_marker(header, "centre", 2, Marker::SPHERE);
     centre.pose.position = point(frame.centre);
-    centre.scale = Vector3 { x: 0.03, y: 0.03, z: 0.03 };
+    centre.scale = Vector3 {
+        x: 0.03,
+        y: 0.03,
+        z: 0.03,
+    };
     centre.color = color(1.0, 0.8, 0.0);
     MarkerArray {
         markers: vec![vox, ground, centre],
@@ -500,7 +558,10 @@ mod tests {
         let m = apply_run_gait(&l, &req).expect("ok");
         assert!(m.contains("spiky"), "{m}");
         let c = l.lock().expect("lock");
-        assert_eq!((c.terrain.name(), c.rate, c.terrain_gen, c.genome_gen), ("spiky", 2.0, 1, 1));
+        assert_eq!(
+            (c.terrain.name(), c.rate, c.terrain_gen, c.genome_gen),
+            ("spiky", 2.0, 1, 1)
+        );
     }
 
     #[test]

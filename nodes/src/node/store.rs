@@ -81,7 +81,13 @@ pub fn valid_id(id: &str) -> bool {
 pub fn slug(s: &str) -> String {
     let mut out: String = s
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
         .collect();
     out.truncate(60);
     out
@@ -280,6 +286,9 @@ mod tests {
     fn ids_and_slugs() {
         assert!(valid_id("flat-map-elites-s1-123"));
         assert!(!valid_id("a/b") && !valid_id("") && !valid_id(".hidden"));
-        assert_eq!(slug("triangles:period=1,height=0.1"), "triangles_period_1_height_0_1");
+        assert_eq!(
+            slug("triangles:period=1,height=0.1"),
+            "triangles_period_1_height_0_1"
+        );
     }
 }

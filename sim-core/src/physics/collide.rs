@@ -75,7 +75,12 @@ fn max_separation(a: &Poly4, b: &Poly4) -> (f64, usize) {
 
 /// Clips segment (p[0], p[1]) to the half-plane dot(normal, x) ≤ offset.
 #[inline(always)]
-fn clip(p: [([f64; 2], u8); 2], normal: [f64; 2], offset: f64, out: &mut [([f64; 2], u8); 2]) -> usize {
+fn clip(
+    p: [([f64; 2], u8); 2],
+    normal: [f64; 2],
+    offset: f64,
+    out: &mut [([f64; 2], u8); 2],
+) -> usize {
     let mut k = 0;
     let d0 = dot(normal, p[0].0) - offset;
     let d1 = dot(normal, p[1].0) - offset;
@@ -91,7 +96,10 @@ fn clip(p: [([f64; 2], u8); 2], normal: [f64; 2], offset: f64, out: &mut [([f64;
         let t = d0 / (d0 - d1);
         let a = p[0].0;
         let b = p[1].0;
-        out[k] = ([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])], p[0].1 | 0x80);
+        out[k] = (
+            [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])],
+            p[0].1 | 0x80,
+        );
         k += 1;
     }
     k
@@ -111,7 +119,11 @@ pub fn collide(a: &Poly4, b: &Poly4) -> Manifold {
     }
     // Prefer A's face unless B's is clearly better (Box2D's tolerance 0.1 · linear slop).
     const TOL: f64 = 0.0005;
-    let (p1, p2, e1, flip) = if sb > sa + TOL { (b, a, eb, true) } else { (a, b, ea, false) };
+    let (p1, p2, e1, flip) = if sb > sa + TOL {
+        (b, a, eb, true)
+    } else {
+        (a, b, ea, false)
+    };
     let n1 = p1.n[e1];
     // incident edge: the edge of p2 most anti-parallel to n1
     let mut i1 = 0;
@@ -168,7 +180,12 @@ mod tests {
 
     fn square(cx: f64, cy: f64, h: f64) -> Poly4 {
         Poly4 {
-            v: [[cx - h, cy - h], [cx + h, cy - h], [cx + h, cy + h], [cx - h, cy + h]],
+            v: [
+                [cx - h, cy - h],
+                [cx + h, cy - h],
+                [cx + h, cy + h],
+                [cx - h, cy + h],
+            ],
             n: [[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]],
         }
     }

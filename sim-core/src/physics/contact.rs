@@ -89,7 +89,11 @@ impl ContactConstraint {
                 bb.vel[1] + bb.omega * rb[0] - ba.vel[1] - ba.omega * ra[0],
             ];
             let vn = dv[0] * n[0] + dv[1] * n[1];
-            p.vb = if vn < -restitution_velocity { -self.restitution * vn } else { 0.0 };
+            p.vb = if vn < -restitution_velocity {
+                -self.restitution * vn
+            } else {
+                0.0
+            };
             p.jp = 0.0;
         }
         if self.count == 2 {
@@ -207,7 +211,13 @@ impl ContactConstraint {
     /// correction C = β·clamp(sep + slop, −max_corr, 0) with unit masses (1 per dynamic body,
     /// m/I for rotation), accumulated position impulse kept ≥ 0. Returns the smallest separation.
     #[inline]
-    pub fn solve_position(&mut self, bodies: &mut [Body], baumgarte: f64, slop: f64, max_corr: f64) -> f64 {
+    pub fn solve_position(
+        &mut self,
+        bodies: &mut [Body],
+        baumgarte: f64,
+        slop: f64,
+        max_corr: f64,
+    ) -> f64 {
         let n = self.normal;
         let mut min_sep = 0.0f64;
         let (ma, ia) = unit_weights(&bodies[self.a]);
@@ -256,7 +266,15 @@ fn unit_weights(b: &Body) -> (f64, f64) {
 }
 
 #[inline(always)]
-fn apply(bodies: &mut [Body], a: usize, b: usize, ra: [f64; 2], rb: [f64; 2], p: [f64; 2], inv: [f64; 4]) {
+fn apply(
+    bodies: &mut [Body],
+    a: usize,
+    b: usize,
+    ra: [f64; 2],
+    rb: [f64; 2],
+    p: [f64; 2],
+    inv: [f64; 4],
+) {
     let [ima, iia, imb, iib] = inv;
     let ba = &mut bodies[a];
     ba.vel[0] -= ima * p[0];

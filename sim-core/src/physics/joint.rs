@@ -5,7 +5,14 @@ use super::body::{cross, rot, Body};
 
 /// Applies impulse `j` (world) at offsets `ra` (on `a`, +) and `rb` (on `b`, −).
 #[inline(always)]
-pub(crate) fn apply_pair(bodies: &mut [Body], a: usize, b: usize, ra: [f64; 2], rb: [f64; 2], j: [f64; 2]) {
+pub(crate) fn apply_pair(
+    bodies: &mut [Body],
+    a: usize,
+    b: usize,
+    ra: [f64; 2],
+    rb: [f64; 2],
+    j: [f64; 2],
+) {
     let ba = &mut bodies[a];
     ba.vel[0] += ba.inv_mass * j[0];
     ba.vel[1] += ba.inv_mass * j[1];
@@ -63,10 +70,9 @@ pub struct Spring {
     n: [f64; 2],
     cra: f64,
     crb: f64,
-    ima: f64,
-    iia: f64,
-    imb: f64,
-    iib: f64,
+    // velocity change per unit impulse: body a (n/m_a, (r_a×n)/I_a), body b likewise
+    da: [f64; 3],
+    db: [f64; 3],
     mass: f64,
     gamma: f64,
     bias: f64,
@@ -75,7 +81,15 @@ pub struct Spring {
 impl Spring {
     /// A spring at its nominal rest length.
     #[allow(clippy::too_many_arguments)]
-    pub fn new(a: usize, b: usize, la: [f64; 2], lb: [f64; 2], sa: [f64; 2], sb: [f64; 2], triple: [f64; 3]) -> Spring {
+    pub fn new(
+        a: usize,
+        b: usize,
+        la: [f64; 2],
+        lb: [f64; 2],
+        sa: [f64; 2],
+        sb: [f64; 2],
+        triple: [f64; 3],
+    ) -> Spring {
         Spring {
             a,
             b,
@@ -105,16 +119,32 @@ impl Spring {
     /// Per-step set-up and warm start. `inv_m_sq`, `inv_i_sq`: one square's inverse mass and inertia;
     /// `g`, `beta`: the constants G and β above.
     #[inline]
-    pub fn init(&mut self, bodies: &mut [Body], inv_m_sq: f64, inv_i_sq: f64, g: f64, beta: f64, warm: bool) {
+    pub fn init(
+        &mut self,
+        bodies: &mut [Body],
+        inv_m_sq: f64,
+        inv_i_sq: f64,
+        g: f64,
+        beta: f64,
+        warm: bool,
+    ) {
         let (ba, bb) = (&bodies[self.a], &bodies[self.b]);
         let ra = rot(ba.rot, self.la);
         let rb = rot(bb.rot, self.lb);
-        let d = [ba.pos[0] + ra[0] - bb.pos[0] - rb[0], ba.pos[1] + ra[1] - bb.pos[1] - rb[1]];
+        let d = [
+            ba.pos[0] + ra[0] - bb.pos[0] - rb[0],
+            ba.pos[1] + ra[1] - bb.pos[1] - rb[1],
+        ];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let n = if len > 1e-9 { [d[0] / len, d[1] / len] } else { [0.0, 0.0] };
+        let n = if len > 1e-9 {
+            [d[0] / len, d[1] / len]
+        } else {
+            [0.0, 0.0]
+        };
         let cra = cross(ra, n);
         let crb = cross(rb, n);
-        let inv_act = ba.inv_mass + bb.inv_mass + ba.inv_inertia * cra * cra + bb.inv_inertia * crb * crb;
+        let inv_act =
+            ba.inv_mass + bb.inv_mass + ba.inv_inertia * cra * cra + bb.inv_inertia * crb * crb;
         let csa = cross(rot(ba.rot, self.sa), n);
         let csb = cross(rot(bb.rot, self.sb), n);
         let inv_ref = 2.0 * inv_m_sq + inv_i_sq * (csa * csa + csb * csb);
@@ -124,10 +154,8 @@ impl Spring {
         self.n = n;
         self.cra = cra;
         self.crb = crb;
-        self.ima = ba.inv_mass;
-        self.iia = ba.inv_inertia;
-        self.imb = bb.inv_mass;
-        self.iib = bb.inv_inertia;
+        self.da = [ba.inv_mass * n[0], ba.inv_mass * n[1], ba.inv_inertia * cra];
+        self.db = [bb.inv_mass * n[0], bb.inv_mass * n[1], bb.inv_inertia * crb];
         if warm {
             let j = [n[0] * self.impulse, n[1] * self.impulse];
             apply_pair(bodies, self.a, self.b, ra, rb, j);
@@ -146,13 +174,11 @@ impl Spring {
         let l = -self.mass * (jv + self.bias + self.gamma * self.impulse);
         self.impulse += l;
         let ba = &mut bodies[self.a];
-        ba.vel[0] += self.ima * n[0] * l;
-        ba.vel[1] += self.ima * n[1] * l;
-        ba.omega += self.iia * self.cra * l;
+        ba.vel = [va[0] + self.da[0] * l, va[1] + self.da[1] * l];
+        ba.omega = wa + self.da[2] * l;
         let bb = &mut bodies[self.b];
-        bb.vel[0] -= self.imb * n[0] * l;
-        bb.vel[1] -= self.imb * n[1] * l;
-        bb.omega -= self.iib * self.crb * l;
+        bb.vel = [vb[0] - self.db[0] * l, vb[1] - self.db[1] * l];
+        bb.omega = wb - self.db[2] * l;
     }
 }
 
@@ -198,12 +224,20 @@ impl Rope {
         let (ba, bb) = (&bodies[self.a], &bodies[self.b]);
         let ra = rot(ba.rot, self.la);
         let rb = rot(bb.rot, self.lb);
-        let d = [ba.pos[0] + ra[0] - bb.pos[0] - rb[0], ba.pos[1] + ra[1] - bb.pos[1] - rb[1]];
+        let d = [
+            ba.pos[0] + ra[0] - bb.pos[0] - rb[0],
+            ba.pos[1] + ra[1] - bb.pos[1] - rb[1],
+        ];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let n = if len > 1e-9 { [d[0] / len, d[1] / len] } else { [1.0, 0.0] };
+        let n = if len > 1e-9 {
+            [d[0] / len, d[1] / len]
+        } else {
+            [1.0, 0.0]
+        };
         let cra = cross(ra, n);
         let crb = cross(rb, n);
-        let inv = ba.inv_mass + bb.inv_mass + ba.inv_inertia * cra * cra + bb.inv_inertia * crb * crb;
+        let inv =
+            ba.inv_mass + bb.inv_mass + ba.inv_inertia * cra * cra + bb.inv_inertia * crb * crb;
         let mass = if inv > 0.0 { 1.0 / inv } else { 0.0 };
         (n, ra, rb, len, mass)
     }
@@ -222,7 +256,14 @@ impl Rope {
         self.rb = rb;
         self.mass = mass;
         if warm {
-            apply_pair(bodies, self.a, self.b, ra, rb, [n[0] * self.impulse, n[1] * self.impulse]);
+            apply_pair(
+                bodies,
+                self.a,
+                self.b,
+                ra,
+                rb,
+                [n[0] * self.impulse, n[1] * self.impulse],
+            );
         } else {
             self.impulse = 0.0;
         }
@@ -240,7 +281,14 @@ impl Rope {
         let old = self.impulse;
         self.impulse = (old + l).max(0.0);
         let l = self.impulse - old;
-        apply_pair(bodies, self.a, self.b, self.ra, self.rb, [self.n[0] * l, self.n[1] * l]);
+        apply_pair(
+            bodies,
+            self.a,
+            self.b,
+            self.ra,
+            self.rb,
+            [self.n[0] * l, self.n[1] * l],
+        );
     }
 
     /// One position iteration: pushes the anchors apart by the Baumgarte-free correction
@@ -272,3 +320,4 @@ impl Rope {
         -c <= tol
     }
 }
+

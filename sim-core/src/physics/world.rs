@@ -146,13 +146,13 @@ impl World {
         let mut body_of_root = vec![usize::MAX; 4 * nv];
         let mut members: Vec<Vec<usize>> = Vec::new();
         let mut sq_body = vec![0usize; 4 * nv];
-        for i in 0..4 * nv {
+        for (i, sb) in sq_body.iter_mut().enumerate() {
             let r = find(&mut parent, i);
             if body_of_root[r] == usize::MAX {
                 body_of_root[r] = members.len();
                 members.push(Vec::new());
             }
-            sq_body[i] = body_of_root[r];
+            *sb = body_of_root[r];
             members[body_of_root[r]].push(i);
         }
         let m_sq = preset.square_mass_kg;
@@ -205,7 +205,11 @@ impl World {
         let lp = s * (1.0 + preset.area_delta).sqrt();
         let side = [lm - 2.0 * ms, s - 2.0 * ms, lp - 2.0 * ms];
         let cross_t = side.map(|x| (ms * ms + x * x).sqrt());
-        let central = [(lm - ms) * 2f64.sqrt(), (s - ms) * 2f64.sqrt(), (lp - ms) * 2f64.sqrt()];
+        let central = [
+            (lm - ms) * 2f64.sqrt(),
+            (s - ms) * 2f64.sqrt(),
+            (lp - ms) * 2f64.sqrt(),
+        ];
         use Corner::*;
         // (square a, square b, outer corner of a, inner corner of a, outer of b, inner of b)
         let sides = [
@@ -385,13 +389,13 @@ impl World {
         [c[0] / n, c[1] / n]
     }
 
-    /// Deepest vertical penetration of any square corner below the terrain profile, m (≤ 0 when clear).
-    pub fn max_vertical_penetration(&self) -> f64 {
-        let mut worst = f64::NEG_INFINITY;
+    /// Deepest penetration of any square corner into the ground, m (0 when clear): the distance
+    /// from the corner to the nearest point of the terrain profile ([`Terrain::penetration_depth`]).
+    pub fn max_penetration(&self) -> f64 {
+        let mut worst = 0.0f64;
         for i in 0..self.squares.len() {
             for c in [Corner::Tl, Corner::Tr, Corner::Br, Corner::Bl] {
-                let p = self.square_corner(i, c);
-                worst = worst.max(self.terrain.height_at(p[0]) - p[1]);
+                worst = worst.max(self.terrain.penetration_depth(self.square_corner(i, c)));
             }
         }
         worst
@@ -401,7 +405,10 @@ impl World {
     pub fn kinetic_energy(&self) -> f64 {
         self.bodies[..self.ground]
             .iter()
-            .map(|b| 0.5 * b.mass * (b.vel[0] * b.vel[0] + b.vel[1] * b.vel[1]) + 0.5 * b.inertia * b.omega * b.omega)
+            .map(|b| {
+                0.5 * b.mass * (b.vel[0] * b.vel[0] + b.vel[1] * b.vel[1])
+                    + 0.5 * b.inertia * b.omega * b.omega
+            })
             .sum()
     }
 
@@ -478,7 +485,11 @@ impl World {
                 let j = self.pairs[pi].1 as usize;
                 pi += 1;
                 let gj = &self.geom[j];
-                if gi.aabb[0] > gj.aabb[2] || gj.aabb[0] > gi.aabb[2] || gi.aabb[1] > gj.aabb[3] || gj.aabb[1] > gi.aabb[3] {
+                if gi.aabb[0] > gj.aabb[2]
+                    || gj.aabb[0] > gi.aabb[2]
+                    || gi.aabb[1] > gj.aabb[3]
+                    || gj.aabb[1] > gi.aabb[3]
+                {
                     continue;
                 }
                 let m = collide(&gi.poly, &gj.poly);
@@ -571,14 +582,27 @@ impl World {
             c.init(bodies, self.restitution_velocity, self.warm);
         }
         for s in &mut self.springs {
-            s.init(bodies, self.inv_m_sq, self.inv_i_sq, self.spring_g, self.spring_beta, self.warm);
+            s.init(
+                bodies,
+                self.inv_m_sq,
+                self.inv_i_sq,
+                self.spring_g,
+                self.spring_beta,
+                self.warm,
+            );
         }
         for r in &mut self.ropes {
             r.init(bodies, self.warm);
         }
-        for _ in 0..self.vel_iters {
-            for s in &mut self.springs {
-                s.solve(bodies);
+        for it in 0..self.vel_iters {
+            if it % 2 == 0 {
+                for s in self.springs.iter_mut() {
+                    s.solve(bodies);
+                }
+            } else {
+                for s in self.springs.iter_mut().rev() {
+                    s.solve(bodies);
+                }
             }
             for r in &mut self.ropes {
                 r.solve(bodies);
@@ -608,7 +632,8 @@ impl World {
         for _ in 0..self.pos_iters {
             let mut min_sep = 0.0f64;
             for c in &mut self.contacts {
-                min_sep = min_sep.min(c.solve_position(bodies, self.baumgarte, self.slop, self.max_corr));
+                min_sep =
+                    min_sep.min(c.solve_position(bodies, self.baumgarte, self.slop, self.max_corr));
             }
             let mut ropes_ok = true;
             for r in &mut self.ropes {

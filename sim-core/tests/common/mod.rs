@@ -4,7 +4,10 @@
 use std::io::Read;
 
 /// Directory of the 2D-VSR-Sim v1.2.1 reference data (`shared/` beside the repository).
-pub const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/2dvsrsim/");
+pub const REF_DIR: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../shared/reference/2dvsrsim/"
+);
 
 /// Reads a reference file; panics (fails the test) if it is missing.
 pub fn read_ref(name: &str) -> String {

@@ -1,0 +1,83 @@
+//! Determinism: the same input gives bit-identical output, serially, in batches, on any thread count.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sim_core::{evaluate, evaluate_batch, EvalConfig, Genome, Shape, Simulation, Terrain};
+
+fn genomes(n: usize, seed: u64) -> Vec<Genome> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            Genome::new(
+                (0..5).map(|_| rng.random::<f64>()).collect(),
+                &Shape::biped(),
+            )
+            .unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn serial_repeat_is_bit_identical() {
+    let t = Terrain::parse("spiky").unwrap();
+    let cfg = EvalConfig {
+        trace_every: Some(50),
+        ..EvalConfig::default()
+    };
+    for g in genomes(3, 7) {
+        let a = evaluate(&g, &t, &cfg).unwrap();
+        let b = evaluate(&g, &t, &cfg).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.fitness.to_bits(), b.fitness.to_bits());
+        assert_eq!(a.squish.to_bits(), b.squish.to_bits());
+        assert_eq!(a.wobble.to_bits(), b.wobble.to_bits());
+    }
+}
+
+#[test]
+fn batch_matches_serial_on_any_thread_count() {
+    let gs = genomes(12, 11);
+    for spec in ["flat", "sparsespike"] {
+        let t = Terrain::parse(spec).unwrap();
+        let cfg = EvalConfig::default();
+        let serial: Vec<_> = gs.iter().map(|g| evaluate(g, &t, &cfg)).collect();
+        for threads in [1, 2, 3, 5] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let par = pool.install(|| evaluate_batch(&gs, &t, &cfg));
+            assert_eq!(par.len(), serial.len());
+            for (a, b) in par.iter().zip(&serial) {
+                let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
+                assert_eq!(
+                    a.fitness.to_bits(),
+                    b.fitness.to_bits(),
+                    "{spec}, {threads} threads"
+                );
+                assert_eq!(a, b);
+            }
+        }
+        // order of the batch does not matter either
+        let rev: Vec<Genome> = gs.iter().rev().cloned().collect();
+        let r = evaluate_batch(&rev, &t, &cfg);
+        for (a, b) in r.iter().rev().zip(&serial) {
+            assert_eq!(a.as_ref().unwrap(), b.as_ref().unwrap());
+        }
+    }
+}
+
+#[test]
+fn simulation_stepping_matches_evaluate() {
+    let g = &genomes(1, 3)[0];
+    let t = Terrain::parse("valley").unwrap();
+    let cfg = EvalConfig::default();
+    let e = evaluate(g, &t, &cfg).unwrap();
+    let mut sim = Simulation::new(g, &t, &cfg).unwrap();
+    let x0 = sim.centre()[0];
+    while sim.time_s() < cfg.duration_s {
+        sim.step().unwrap();
+    }
+    assert_eq!((sim.centre()[0] - x0).to_bits(), e.delta_x.to_bits());
+    assert_eq!(sim.steps(), e.steps);
+}

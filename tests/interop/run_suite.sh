@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# End-to-end + interop: two sim nodes, the optimiser and the repertoire as separate processes, a
+# Python Cyclone DDS peer as the only client (peer_suite.py). The store starts with a corrupt
+# file; after the main phase the repertoire is SIGKILLed and restarted and must still serve the
+# archive. Usage: run_suite.sh BIN_DIR (holding sim_node, optimiser_node, repertoire_node).
+set -euo pipefail
+if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then exec "$(dirname "$0")/in_netns.sh" "$0" "$@"; fi
+source "$(dirname "$0")/common.sh"
+BIN="$1"
+EP="${VSR_EPISODE_S:-2.0}"
+export VSR_EPISODE_S="$EP" VSR_SUITE_STATE="$WORK/state.json"
+mkdir -p "$WORK/store"
+echo '{"format": "vsr-repertoire-archive/1", "id": "broken", "archive": [' > "$WORK/store/broken.json"
+RUN=170
+start_node sim1 $RUN "$BIN/sim_node" --id 1 --ros-args -p rate:=4.0 -p episode_s:=$EP
+start_node sim2 $RUN "$BIN/sim_node" --id 2 --ros-args -p rate:=4.0 -p episode_s:=$EP -p publish_hz:=5.0
+start_node opt $RUN "$BIN/optimiser_node" --ros-args -p episode_s:=$EP -p discover_timeout_s:=20.0
+start_node optl $RUN "$BIN/optimiser_node" --ros-args -r __node:=optimiser_local -p in_process:=true -p episode_s:=$EP
+start_node rep $RUN "$BIN/repertoire_node" --ros-args -p store:="$WORK/store"
+REP=$LAST_PID
+rc=0
+timeout 60 "$VSR_PYTHON" "$HERE/peer_suite.py" main || rc=$?
+if grep -q "store: skipped.*broken.json" "$WORK/rep.err"; then echo "PASS corrupt-file: reported and skipped"
+else echo "FAIL corrupt-file: not reported"; rc=1; fi
+ls "$WORK/store" | sed 's/^/INFO store file: /'
+kill -KILL "$REP" 2>/dev/null || true
+wait "$REP" 2>/dev/null || true
+start_node rep2 $RUN "$BIN/repertoire_node" --ros-args -p store:="$WORK/store"
+timeout 60 "$VSR_PYTHON" "$HERE/peer_suite.py" restart || rc=$?
+for n in sim1 sim2 opt optl rep2; do
+  if grep -q "panicked" "$WORK/$n.err"; then echo "FAIL $n: panicked"; rc=1; fi
+done
+if [[ $rc != 0 ]]; then for n in sim1 sim2 opt optl rep rep2; do show_log $n; done; fi
+[[ -f "$WORK/state.json" ]] && echo "FIGURES $(cat "$WORK/state.json")"
+exit $rc
