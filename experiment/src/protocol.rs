@@ -6,7 +6,7 @@
 //! terrain and the best is kept. Everything here is a pure function of the run's seed.
 
 use optim::{
-    CellRule, CmaEs, CmaEsConfig, CmaMe, CmaMeConfig, Direction, Evaluated, GridArchive,
+    CellRule, CmaEs, CmaEsConfig, CmaMe, CmaMeConfig, Evaluated, GridArchive,
     MapElites, MapElitesConfig, OptimError, Optimizer, Variation,
 };
 use serde::{Deserialize, Serialize};
@@ -160,10 +160,15 @@ fn build_optimiser(
             Box::new(MapElites::new(cfg, new_archive(r)?, seed)?)
         }
         Algorithm::CmaEs => {
-            let mut cfg = CmaEsConfig::new(vec![c.cma_es.x0; n], c.cma_es.sigma0, c.evaluations);
-            cfg.lambda = Some(c.batch_size);
-            cfg.bounds = Some(bounds);
-            cfg.direction = Direction::Maximize;
+            // The paper runs every algorithm for its complete budget (§III-E), so no early stop.
+            let cfg = CmaEsConfig {
+                lambda: Some(c.batch_size),
+                x0: vec![c.cma_es.x0; n],
+                sigma0: c.cma_es.sigma0,
+                max_evaluations: c.evaluations,
+                bounds: Some(bounds),
+                ..CmaEsConfig::paper(n)
+            };
             Box::new(CmaEs::new(cfg, seed)?)
         }
         Algorithm::CmaMe => {

@@ -10,6 +10,19 @@ use optim::{
     MapElitesConfig, Optimizer, Termination,
 };
 use std::hint::black_box;
+use std::time::Duration;
+
+/// CPU time of this thread (robust against other jobs on a shared machine, comparable with
+/// the reference's `time.process_time`).
+fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the valid timespec we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
 
 fn cma_generation(c: &mut Criterion) {
     for n in [5usize, 10, 30] {
@@ -33,6 +46,18 @@ fn cma_generation(c: &mut Criterion) {
         c.bench_function(&format!("cmaes_ask_tell_generation_lambda20_n{n}"), |b| {
             b.iter(|| step(black_box(&mut es)))
         });
+        c.bench_function(
+            &format!("cmaes_ask_tell_generation_lambda20_n{n}_cpu_time"),
+            |b| {
+                b.iter_custom(|iters| {
+                    let t0 = thread_cpu();
+                    for _ in 0..iters {
+                        step(black_box(&mut es));
+                    }
+                    thread_cpu() - t0
+                })
+            },
+        );
     }
 }
 

@@ -16,7 +16,9 @@
 
 use crate::archive::{AddOutcome, GridArchive};
 use crate::linalg::{sym_eigen, sym_eigen_warm};
-use crate::optimizer::{validate_box, validate_results, Evaluated, OptimError, Optimizer};
+use crate::optimizer::{
+    validate_box, validate_results, Evaluated, OptimError, Optimizer, MAX_BATCH,
+};
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -123,14 +125,17 @@ impl CmaMeConfig {
                 format!("must be finite and > 0, got {}", self.sigma0),
             );
         }
-        if self.batch_size < 2 {
+        if !(2..=MAX_BATCH).contains(&self.batch_size) {
             return bad(
                 "batch_size",
-                format!("must be >= 2, got {}", self.batch_size),
+                format!("must be in 2..={MAX_BATCH}, got {}", self.batch_size),
             );
         }
-        if self.emitters == 0 {
-            return bad("emitters", "must be > 0".into());
+        if self.emitters == 0 || self.emitters.saturating_mul(self.batch_size) > MAX_BATCH {
+            return bad(
+                "emitters",
+                format!("need emitters >= 1 and emitters x batch_size <= {MAX_BATCH}"),
+            );
         }
         if self.budget == 0 {
             return bad("budget", "must be > 0".into());

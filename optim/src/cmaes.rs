@@ -24,7 +24,9 @@ use std::collections::VecDeque;
 
 use crate::archive::GridArchive;
 use crate::linalg::{sym_eigen, sym_eigen_warm};
-use crate::optimizer::{validate_box, validate_results, Evaluated, OptimError, Optimizer};
+use crate::optimizer::{
+    validate_box, validate_results, Evaluated, OptimError, Optimizer, MAX_BATCH,
+};
 use crate::rng::Rng;
 
 /// Whether smaller or greater fitness is better.
@@ -337,17 +339,17 @@ impl CmaEsConfig {
             );
         }
         if let Some(l) = self.lambda {
-            if l < 2 {
-                return bad("lambda", format!("must be >= 2, got {l}"));
+            if !(2..=MAX_BATCH).contains(&l) {
+                return bad("lambda", format!("must be in 2..={MAX_BATCH}, got {l}"));
             }
         }
         if self.max_evaluations == 0 {
             return bad("max_evaluations", "must be > 0".into());
         }
-        if !(self.ipop_factor.is_finite() && self.ipop_factor >= 1.0) {
+        if !(self.ipop_factor.is_finite() && (1.0..=100.0).contains(&self.ipop_factor)) {
             return bad(
                 "ipop_factor",
-                format!("must be >= 1, got {}", self.ipop_factor),
+                format!("must be in [1, 100], got {}", self.ipop_factor),
             );
         }
         if let Some(b) = &self.bounds {
@@ -602,8 +604,14 @@ impl CmaEs {
         let restartable = !matches!(reason, StopReason::MaxEvaluations | StopReason::Target);
         if restartable && self.restarts < self.cfg.ipop_restarts {
             self.restarts += 1;
+            // population capped at MAX_BATCH so that IPOP can never allocate without bound
             let lam = ((self.st.p.lambda as f64) * self.cfg.ipop_factor).round() as usize;
-            self.st = State::new(self.cfg.n, lam.max(2), &self.cfg.x0, self.cfg.sigma0);
+            self.st = State::new(
+                self.cfg.n,
+                lam.clamp(2, MAX_BATCH),
+                &self.cfg.x0,
+                self.cfg.sigma0,
+            );
         } else {
             self.done = true;
         }
@@ -814,7 +822,8 @@ impl Optimizer for CmaEs {
         let s = (p.cs / p.damps * (ps_norm / p.chi_n - 1.0)).clamp(-1.0, 1.0);
         st.sigma *= s.exp();
         // flat fitness (pycma): increase sigma
-        let kth = ((0.1 + lambda as f64 / 4.0) as usize).min(lambda - 1);
+        // (at least the 2nd best: with λ < 4 pycma's index would be 0, i.e. always "flat")
+        let kth = ((0.1 + lambda as f64 / 4.0) as usize).clamp(1, lambda - 1);
         if fs[0] == fs[kth] {
             st.sigma *= (0.2 + p.cs / p.damps).exp();
             st.flat_count += 1;

@@ -51,7 +51,11 @@ fn sym_eigen_sweeps(a: &[f64], n: usize) -> (Vec<f64>, Vec<f64>, usize) {
                 }
                 let app = m[p * n + p];
                 let aqq = m[q * n + q];
-                if sweep > 3 && apq.abs() < 1e-300 {
+                // Numerical Recipes' rule: after a few sweeps an element negligible against
+                // both diagonal entries is set to zero (rounding noise would otherwise keep
+                // the loop going).
+                let g = 100.0 * apq.abs();
+                if sweep > 3 && app.abs() + g == app.abs() && aqq.abs() + g == aqq.abs() {
                     m[p * n + q] = 0.0;
                     m[q * n + p] = 0.0;
                     continue;

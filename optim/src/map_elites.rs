@@ -13,7 +13,9 @@
 //! `tell()` then inserts the results one by one in batch order.
 
 use crate::archive::GridArchive;
-use crate::optimizer::{validate_box, validate_results, Evaluated, OptimError, Optimizer};
+use crate::optimizer::{
+    validate_box, validate_results, Evaluated, OptimError, Optimizer, MAX_BATCH,
+};
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -85,10 +87,10 @@ impl MapElitesConfig {
             });
         }
         validate_box("bounds", &self.bounds, self.bounds.len())?;
-        if self.batch_size == 0 {
+        if self.batch_size == 0 || self.batch_size > MAX_BATCH {
             return Err(OptimError::InvalidConfig {
                 field: "batch_size",
-                reason: "must be > 0".into(),
+                reason: format!("must be in 1..={MAX_BATCH}, got {}", self.batch_size),
             });
         }
         if self.budget == 0 {

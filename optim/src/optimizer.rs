@@ -145,6 +145,9 @@ pub(crate) fn validate_results(
     Ok(())
 }
 
+/// Largest batch (or population) any optimiser accepts, a guard against absurd allocations.
+pub const MAX_BATCH: usize = 1 << 24;
+
 /// Validate a box `[(lo, hi)]` of dimension `n`.
 pub(crate) fn validate_box(
     field: &'static str,

@@ -104,3 +104,45 @@ fn terminates_and_reports_reason_without_restarts() {
     assert!(es.best().unwrap().1 < 1e-10);
     assert!(es.ask().is_err());
 }
+
+#[test]
+fn parameters_and_runs_are_sane_for_small_and_odd_settings() {
+    for n in 1..=12 {
+        for lam in [2usize, 3, 4, 5, 7, 10, 33, 64] {
+            let p = optim::StrategyParams::default_for(n, lam);
+            let pos: f64 = p.weights[..p.mu].iter().sum();
+            assert!((pos - 1.0).abs() < 1e-12, "n={n} lam={lam}");
+            assert!(p.weights.windows(2).all(|w| w[0] >= w[1]));
+            assert!(p.c1 > 0.0 && p.cmu >= 0.0 && p.c1 + p.cmu <= 1.0 + 1e-12);
+            assert!(p.cs > 0.0 && p.cs <= 0.5 && p.damps >= 1.0 && p.cc > 0.0 && p.cc <= 1.0);
+            assert!(p.weights.iter().all(|w| w.is_finite()));
+        }
+    }
+    for n in 1..=4 {
+        for lam in [2usize, 3, 7] {
+            let cfg = CmaEsConfig {
+                lambda: Some(lam),
+                bounds: Some(vec![(-1.0, 2.0); n]),
+                ..CmaEsConfig::new(vec![1.5; n], 0.5, 3000)
+            };
+            let mut es = CmaEs::new(cfg, 3).unwrap();
+            while !es.is_done() {
+                let xs = es.ask().unwrap();
+                assert!(xs.iter().flatten().all(|v| (-1.0..=2.0).contains(v)));
+                let rs: Vec<Evaluated> = xs
+                    .iter()
+                    .map(|x| Evaluated::new(sphere(x), vec![]))
+                    .collect();
+                es.tell(&rs).unwrap();
+            }
+            assert!(
+                es.best().unwrap().1 < 1e-3,
+                "n={n} lam={lam}: {:?} {:?} {} {}",
+                es.best(),
+                es.stop_reason(),
+                es.evaluations(),
+                es.sigma()
+            );
+        }
+    }
+}

@@ -162,6 +162,14 @@ fn configs_are_validated() {
         ..c.clone()
     }));
     assert!(cbad(CmaEsConfig {
+        lambda: Some(usize::MAX),
+        ..c.clone()
+    }));
+    assert!(cbad(CmaEsConfig {
+        ipop_factor: 1e9,
+        ..c.clone()
+    }));
+    assert!(cbad(CmaEsConfig {
         max_evaluations: 0,
         ..c.clone()
     }));

@@ -4,7 +4,12 @@ fn main() {
     let s = Shape::biped();
     let cfg = EvalConfig::default();
     for t in PAPER_TERRAINS {
-        let e = evaluate(&Genome::new(vec![0.0; 5], &s).expect("genome"), &Terrain::parse(t).expect("terrain"), &cfg).expect("stable");
+        let e = evaluate(
+            &Genome::new(vec![0.0; 5], &s).expect("genome"),
+            &Terrain::parse(t).expect("terrain"),
+            &cfg,
+        )
+        .expect("stable");
         print!("{t} {:.5}  ", e.delta_x);
     }
     println!();
@@ -22,5 +27,12 @@ fn main() {
     }
     ratios.sort_by(|a, b| a.total_cmp(b));
     let within = ratios.iter().filter(|r| (0.75..=1.33).contains(*r)).count();
-    println!("mirror: median {:.3} within {}/{} range {:.3}-{:.3}", ratios[ratios.len() / 2], within, ratios.len(), ratios[0], ratios[ratios.len() - 1]);
+    println!(
+        "mirror: median {:.3} within {}/{} range {:.3}-{:.3}",
+        ratios[ratios.len() / 2],
+        within,
+        ratios.len(),
+        ratios[0],
+        ratios[ratios.len() - 1]
+    );
 }

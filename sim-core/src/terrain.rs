@@ -330,7 +330,9 @@ impl Terrain {
     }
 
     /// Builds a terrain from a profile polyline: at least 2 points, finite, x non-decreasing (equal
-    /// consecutive x make a vertical step). Walls 10 m high are added outside both ends.
+    /// consecutive x make a vertical step). Walls 10 m high are added outside both ends. The robot
+    /// starts with its bounding box centred at x = 0, so the profile must span its footprint
+    /// (checked when a simulation is built).
     pub fn from_points(name: &str, points: &[(f64, f64)]) -> Result<Terrain, TerrainError> {
         if points.len() < 2 {
             return Err(TerrainError::BadPoints(format!(

@@ -104,10 +104,15 @@ fn unstable_or_invalid_presets_return_errors() {
         "{r:?}"
     );
     let mut cfg = EvalConfig::default();
-    cfg.preset.spring_frequency_hz = 400.0;
-    cfg.preset.max_translation_m = 1e9;
+    cfg.preset.gravity_mps2 = -1.0e4;
     let r = evaluate(&g, &flat, &cfg);
-    assert!(r.is_err(), "{r:?}");
+    assert!(
+        matches!(
+            r,
+            Err(SimError::TooFast { .. } | SimError::Penetration { .. })
+        ),
+        "{r:?}"
+    );
     for f in [
         |p: &mut Preset| p.dt_s = f64::NAN,
         |p: &mut Preset| p.dt_s = 0.0,
@@ -136,6 +141,12 @@ fn unstable_or_invalid_presets_return_errors() {
     };
     assert!(matches!(
         evaluate(&g, &flat, &cfg),
+        Err(SimError::InvalidConfig(_))
+    ));
+    // a terrain that does not reach the start position
+    let away = Terrain::from_points("away", &[(10.0, 0.0), (50.0, 0.0)]).unwrap();
+    assert!(matches!(
+        evaluate(&g, &away, &EvalConfig::default()),
         Err(SimError::InvalidConfig(_))
     ));
     // a genome for another shape

@@ -115,8 +115,8 @@ def main():
                 if want is None:
                     check(len(qos) == 1, f'rosbags.Reader parsed the QoS of {conn.topic}')
                     continue
-                got_q = qos and {'depth': qos[0].depth, 'reliability': int(qos[0].reliability),
-                                 'durability': int(qos[0].durability), 'history': int(qos[0].history)}
+                got_q = qos and {'depth': qos[0].depth, 'reliability': qos[0].reliability.value,
+                                 'durability': qos[0].durability.value, 'history': qos[0].history.value}
                 check(len(qos) == 1 and got_q == want, f'rosbags.Reader QoS of {conn.topic}: {got_q} == {want}')
     except Exception as e:  # noqa: BLE001
         check(False, f'rosbags.Reader: {type(e).__name__}: {e}')

@@ -219,7 +219,7 @@ def phase_restart(peer):
         cl.wait_for_service(20)
     rl, _ = c["la"].call()
     ids = [a.id for a in rl.archives] if rl else []
-    check("restart-list", sorted(ids) == st["ids"], f"ids={ids}")
+    check("restart-list", sorted(ids) == st["ids"], f"ids={ids} ({rl.message if rl else 'no reply'})")
     rf, _ = c["gg"].call(terrain="flat")
     check("restart-get-gait", rf is not None and rf.ok and rf.source == "archive"
           and rf.elite.fitness == st["best"], f"fitness={rf.elite.fitness if rf else None} expected {st['best']}")

@@ -194,6 +194,9 @@ class CycloneClient:
     def wait_for_service(self, timeout_s=20):
         ok_w = wait_matched(self.writer, timeout_s, self.service + " request writer")
         ok_r = wait_matched(self.reader, timeout_s, self.service + " reply reader")
+        # Our side sees the match first; give the server's reply writer time to match our reader
+        # too, or the first reply is sent to nobody (the usual ROS 2 service-discovery race).
+        time.sleep(0.5)
         return ok_w and ok_r
 
     def call(self, timeout_s=30, **fields):

@@ -13,9 +13,13 @@ mkdir -p "$WORK/store"
 echo '{"format": "vsr-repertoire-archive/1", "id": "broken", "archive": [' > "$WORK/store/broken.json"
 RUN=170
 start_node sim1 $RUN "$BIN/sim_node" --id 1 --ros-args -p rate:=4.0 -p episode_s:=$EP
-start_node sim2 $RUN "$BIN/sim_node" --id 2 --ros-args -p rate:=4.0 -p episode_s:=$EP -p publish_hz:=5.0
+P_sim1=$LAST_PID
+start_node sim2 $RUN "$BIN/sim_node" --id 2 --ros-args -p episode_s:=$EP -p live:=false
+P_sim2=$LAST_PID
 start_node opt $RUN "$BIN/optimiser_node" --ros-args -p episode_s:=$EP -p discover_timeout_s:=20.0
+P_opt=$LAST_PID
 start_node optl $RUN "$BIN/optimiser_node" --ros-args -r __node:=optimiser_local -p in_process:=true -p episode_s:=$EP
+P_optl=$LAST_PID
 start_node rep $RUN "$BIN/repertoire_node" --ros-args -p store:="$WORK/store"
 REP=$LAST_PID
 rc=0
@@ -26,7 +30,17 @@ ls "$WORK/store" | sed 's/^/INFO store file: /'
 kill -KILL "$REP" 2>/dev/null || true
 wait "$REP" 2>/dev/null || true
 start_node rep2 $RUN "$BIN/repertoire_node" --ros-args -p store:="$WORK/store"
+P_rep2=$LAST_PID
 timeout 60 "$VSR_PYTHON" "$HERE/peer_suite.py" restart || rc=$?
+# Graceful shutdown: SIGTERM, exit status 0, a "stopping" line, within the timeout.
+for n in sim1 sim2 opt optl rep2; do
+  pid_var="P_$n"; node_rc=0
+  timeout 20 tail --pid="${!pid_var}" -f /dev/null & tp=$!
+  stop_node "${!pid_var}" || node_rc=$?
+  wait $tp 2>/dev/null || true
+  if [[ $node_rc == 0 ]] && grep -q "stopping (Terminate)" "$WORK/$n.err"; then echo "PASS shutdown-$n: exit 0 on SIGTERM"
+  else echo "FAIL shutdown-$n: exit $node_rc"; rc=1; fi
+done
 for n in sim1 sim2 opt optl rep2; do
   if grep -q "panicked" "$WORK/$n.err"; then echo "FAIL $n: panicked"; rc=1; fi
 done

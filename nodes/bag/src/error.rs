@@ -101,6 +101,9 @@ pub enum BagError {
     /// The periodic background flush failed; the bag is readable up to the last good chunk.
     #[error("background flush failed: {0}")]
     Background(String),
+    /// A replay option is out of range.
+    #[error("invalid option: {0}")]
+    InvalidOption(String),
     /// YAML (metadata) could not be written.
     #[error("YAML: {0}")]
     Yaml(#[from] serde_yaml::Error),

@@ -6,8 +6,9 @@
 //!   rosbags, mcap-ros2-support and Foxglove read it. Chunks are written out at least every
 //!   second, so a killed recorder loses at most the last second.
 //! * [`recover`] rebuilds the summary and `metadata.yaml` of a bag whose writer was killed.
-//! * [`BagReader`] yields messages in log-time order with channel, QoS and timing (for
-//!   `vsr bag play`); [`info`] summarises a bag (for `vsr bag info`).
+//! * [`BagReader`] yields messages in log-time order with channel, QoS and timing, and
+//!   [`schedule`] turns them into a replay plan (`--rate`, `--topics`, `--clock`, service
+//!   requests) for `vsr bag play`; [`info`] summarises a bag (for `vsr bag info`).
 //!
 //! Every failure is a [`BagError`] naming the path and the problem.
 
@@ -16,6 +17,7 @@
 mod error;
 mod info;
 pub mod metadata;
+mod play;
 pub mod qos;
 mod reader;
 mod recover;
@@ -24,6 +26,7 @@ mod writer;
 pub use error::{BagError, Result};
 pub use info::{info, BagInfo, ServiceInfo, TopicInfo};
 pub use metadata::MetadataVersion;
+pub use play::{schedule, PlayItem, PlayOptions};
 pub use qos::QosProfile;
 pub use reader::{BagMessage, BagReader, ChannelInfo, SERVICE_EVENT_SUFFIX};
 pub use recover::{recover, FileRecovery, RecoveryReport};

@@ -367,7 +367,9 @@ impl From<&QosProfile> for ros2_client::QosProfile {
         ros2_client::QosProfile {
             reliability: match q.reliability {
                 Reliability::BestEffort => r::Reliability::BestEffort,
-                _ => r::Reliability::Reliable { when_full: r::WhenFull::DEFAULT },
+                _ => r::Reliability::Reliable {
+                    when_full: r::WhenFull::DEFAULT,
+                },
             },
             durability: match q.durability {
                 Durability::TransientLocal => r::Durability::TransientLocal,
@@ -393,7 +395,9 @@ impl From<&ros2_client::QosProfile> for QosProfile {
     fn from(q: &ros2_client::QosProfile) -> Self {
         use ros2_client::qos as r;
         let (history, depth) = match q.history {
-            r::History::KeepLast { depth } => (History::KeepLast, u32::try_from(depth).unwrap_or(u32::MAX)),
+            r::History::KeepLast { depth } => {
+                (History::KeepLast, u32::try_from(depth).unwrap_or(u32::MAX))
+            }
             r::History::KeepAll => (History::KeepAll, 0),
         };
         QosProfile {
@@ -454,7 +458,10 @@ mod tests {
         for q in [
             QosProfile::default(),
             QosProfile::best_effort(5),
-            QosProfile { lifespan: Some(std::time::Duration::from_secs(10)), ..QosProfile::transient_local(1000) },
+            QosProfile {
+                lifespan: Some(std::time::Duration::from_secs(10)),
+                ..QosProfile::transient_local(1000)
+            },
         ] {
             let r: ros2_client::QosProfile = (&q).into();
             assert_eq!(QosProfile::from(&r), q);

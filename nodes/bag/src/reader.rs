@@ -321,7 +321,11 @@ impl BagReader {
 
     /// First and last log time (ns since the epoch) over all files, if there are messages.
     pub fn time_range(&self) -> Option<(u64, u64)> {
-        let stats = self.files.iter().filter_map(|f| f.summary.stats.as_ref()).filter(|s| s.message_count > 0);
+        let stats = self
+            .files
+            .iter()
+            .filter_map(|f| f.summary.stats.as_ref())
+            .filter(|s| s.message_count > 0);
         stats.fold(None, |acc, s| {
             let (a, b) = (s.message_start_time, s.message_end_time);
             Some(acc.map_or((a, b), |(x, y): (u64, u64)| (x.min(a), y.max(b))))

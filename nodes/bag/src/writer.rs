@@ -809,3 +809,41 @@ impl Drop for BagWriter {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writer_can_be_shared_between_threads() {
+        fn send_sync<T: Send + Sync>() {}
+        send_sync::<BagWriter>();
+        send_sync::<ServiceChannel<vsr_msgs::GetGait>>();
+    }
+
+    #[test]
+    fn background_flush_cuts_chunks_without_new_writes() {
+        let tmp = std::env::temp_dir().join(format!("vsr-bag-flush-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&tmp);
+        let opts = BagWriterOptions {
+            flush_interval: Duration::from_millis(200),
+            ..Default::default()
+        };
+        let w = BagWriter::create(&tmp, opts).expect("create");
+        let ch = w.add_topic_for::<vsr_msgs::Gait>("/g", &[]).expect("topic");
+        w.write(ch, &vsr_msgs::Gait::default(), 1, 1)
+            .expect("write");
+        std::thread::sleep(Duration::from_millis(400));
+        assert_eq!(
+            w.stats().flushes,
+            1,
+            "the flusher thread must write the chunk out"
+        );
+        let len = std::fs::metadata(w.stats().mcap_path)
+            .map(|m| m.len())
+            .unwrap_or(0);
+        assert!(len > 100, "chunk not on disk ({len} bytes)");
+        w.close().expect("close");
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+}

@@ -381,3 +381,103 @@ fn writer_refuses_type_conflicts_and_bad_payloads() {
         common::gait(3, 1)
     );
 }
+
+#[test]
+fn replay_schedule_follows_recorded_timing() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("bag");
+    write_bag(&dir, BagWriterOptions::default());
+    let r = BagReader::open(&dir).expect("open");
+    let all = r.messages().expect("messages");
+    // everything at rate 1: one item per non-event message, at its log-time offset
+    let plan = schedule(&all, &PlayOptions::default()).expect("schedule");
+    assert_eq!(plan.len(), 200 * 2 + 10 * 2 + 4 * 2);
+    let start = all[0].log_time;
+    for item in &plan {
+        let PlayItem::Message { at, msg } = item else {
+            panic!("unexpected {item:?}")
+        };
+        assert_eq!(at.as_nanos() as u64, msg.log_time - start);
+    }
+    // rate 2, two topics, service requests, /clock at 40 Hz
+    let opts = PlayOptions {
+        rate: 2.0,
+        topics: Some(vec![
+            "/vsr/robot_state".into(),
+            "/vsr/sim_0/evaluate".into(),
+            "/vsr/repertoire/get_gait".into(),
+        ]),
+        clock_hz: Some(40.0),
+        service_requests: true,
+    };
+    let plan = schedule(&all, &opts).expect("schedule");
+    assert!(
+        plan.windows(2).all(|p| p[0].at() <= p[1].at()),
+        "sorted by time"
+    );
+    let robot = plan
+        .iter()
+        .filter(|i| matches!(i, PlayItem::Message { .. }))
+        .count();
+    assert_eq!(robot, 200);
+    let requests: Vec<(String, u8)> = plan
+        .iter()
+        .filter_map(|i| match i {
+            PlayItem::ServiceRequest { msg, .. } => Some((
+                msg.channel.service.clone().unwrap_or_default(),
+                msg.service_event_info()?.event_type,
+            )),
+            _ => None,
+        })
+        .collect();
+    // get_gait was recorded server-side only (REQUEST_RECEIVED x3); evaluate on both sides:
+    // only the client's REQUEST_SENT is replayed
+    let want = [
+        ("/vsr/repertoire/get_gait", 1),
+        ("/vsr/repertoire/get_gait", 1),
+        ("/vsr/repertoire/get_gait", 1),
+        ("/vsr/sim_0/evaluate", 0),
+    ];
+    assert_eq!(requests, want.map(|(s, k)| (s.to_string(), k)));
+    let last = all.last().map_or(0, |m| m.log_time);
+    let clocks: Vec<_> = plan
+        .iter()
+        .filter_map(|i| {
+            if let PlayItem::Clock { at, time } = i {
+                Some((*at, *time))
+            } else {
+                None
+            }
+        })
+        .collect();
+    // bag span ~1.99 s at rate 2 -> ~1 s of wall time -> 40 ticks at 40 Hz (+ the one at 0)
+    assert!(
+        (39..=41).contains(&clocks.len()),
+        "{} clock ticks",
+        clocks.len()
+    );
+    for (k, (at, time)) in clocks.iter().enumerate() {
+        assert_eq!(*at, std::time::Duration::from_nanos(k as u64 * 25_000_000));
+        assert_eq!(time.to_nanos() as u64, start + k as u64 * 50_000_000);
+        assert!(time.to_nanos() as u64 <= last);
+    }
+    let bad = PlayOptions {
+        rate: 0.0,
+        ..PlayOptions::default()
+    };
+    assert!(matches!(
+        schedule(&all, &bad),
+        Err(BagError::InvalidOption(_))
+    ));
+    let bad = PlayOptions {
+        clock_hz: Some(f64::NAN),
+        ..PlayOptions::default()
+    };
+    assert!(matches!(
+        schedule(&all, &bad),
+        Err(BagError::InvalidOption(_))
+    ));
+    assert!(schedule(&[], &PlayOptions::default())
+        .expect("empty")
+        .is_empty());
+}

@@ -4,9 +4,14 @@ use ros2_client::{builtin_interfaces::Time, ros2::LogLevel, NodeLoggingHandle, R
 
 /// Default filter: our crates at `level`; RustDDS off (its datagram-size warnings, the expected
 /// `/clock` type clash of ros2-client's own sim-time reader and shutdown chatter are noise);
-/// ros2-client's own copy of rosout lines off ([`RosLogger`] writes them itself).
+/// ros2-client's own copy of rosout lines off ([`RosLogger`] writes them itself); its warning for
+/// every Enhanced-mapping request without a related sample identity (it falls back to the
+/// request's own identity, which is what the reply needs) off.
 pub fn default_filter(level: &str) -> String {
-    format!("{level},rustdds=off,ros2_client=warn,ros2_client::rosout=off")
+    format!(
+        "{level},rustdds=off,ros2_client=warn,ros2_client::rosout=off,\
+         ros2_client::service::wrappers=error"
+    )
 }
 
 /// Maps a ROS log level name (`debug`, `info`, `warn`, `error`, `fatal`) to a tracing one.

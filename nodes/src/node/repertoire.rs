@@ -11,7 +11,9 @@
 //!   (reliable, transient-local: a sim node that starts later still gets it).
 //!
 //! Parameters: `store` (directory, default `vsr-store`), `in_process` (false), `eval_timeout_s`
-//! (120), `discover_timeout_s` (20), `service_mapping`.
+//! (120), `discover_timeout_s` (20), `bootstrap_budget` (0 = off; else a `get_gait` on an empty
+//! store first asks the optimiser for a MAP-Elites run of that budget on the requested terrain),
+//! `bootstrap_timeout_s` (600), `service_mapping`.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -20,16 +22,18 @@ use std::time::Duration;
 
 use futures::StreamExt;
 use optim::GridArchive;
-use ros2_client::{ParameterValue, Publisher};
+use ros2_client::{Client, Node, ParameterValue, Publisher};
 use sim_core::GeneMapping;
 use tokio::sync::Mutex;
 use vsr_msgs::{
     Elite, Gait, GetArchiveRequest, GetArchiveResponse, GetGaitRequest, GetGaitResponse,
-    ListArchivesRequest, ListArchivesResponse, TerrainReport,
+    ListArchivesRequest, ListArchivesResponse, OptimiseRequest, OptimiseResponse, TerrainReport,
 };
 use vsr_ros::{log::RosLogger, qos, serve, shutdown, NodeSpec, RosNode, Shutdown};
 
-use super::common::{names, Failure, SimPool, StoreArchiveRequest, StoreArchiveResponse};
+use super::common::{
+    names, wait_service, Failure, SimPool, StoreArchiveRequest, StoreArchiveResponse,
+};
 use super::engine;
 use super::store::{valid_id, Store, StoredArchive, FORMAT};
 
@@ -65,8 +69,63 @@ fn summary_of(a: &StoredArchive) -> vsr_msgs::ArchiveSummary {
     )
 }
 
-/// `get_gait`: from the archive for that terrain, the cache, or a transfer.
-pub async fn get_gait(state: &Mutex<Repertoire>, pool: &SimPool, terrain: &str) -> GetGaitResponse {
+/// Builds a first archive through the optimiser when a gait is asked for and the store is empty.
+pub struct Bootstrap {
+    client: Client<OptimiseRequest, OptimiseResponse>,
+    node: Arc<Mutex<Node>>,
+    budget: u32,
+    timeout: Duration,
+    lock: Mutex<()>,
+}
+
+impl Bootstrap {
+    /// Runs one optimisation (MAP-Elites, seed 1, batch 20) on `terrain`, unless another request
+    /// filled the store meanwhile.
+    async fn run(&self, state: &Mutex<Repertoire>, terrain: &str) -> Result<(), String> {
+        let _one_at_a_time = self.lock.lock().await;
+        if !state.lock().await.store.is_empty() {
+            return Ok(());
+        }
+        let ready = wait_service(
+            &self.client,
+            &self.node,
+            names::OPTIMISE,
+            Duration::from_secs(10),
+        )
+        .await;
+        if !ready {
+            return Err(format!(
+                "the store is empty and no optimiser ({}) answered to build a first archive",
+                names::OPTIMISE
+            ));
+        }
+        let req = OptimiseRequest {
+            algorithm: "map-elites".into(),
+            terrain: terrain.into(),
+            budget: self.budget,
+            batch_size: 20,
+            seed: 1,
+            wait: true,
+        };
+        match vsr_ros::client::call(&self.client, names::OPTIMISE, req, self.timeout).await {
+            Ok(r) if r.ok => Ok(()),
+            Ok(r) => Err(format!(
+                "the first-archive optimisation failed: {}",
+                r.message
+            )),
+            Err(e) => Err(format!("the first-archive optimisation failed: {e}")),
+        }
+    }
+}
+
+/// `get_gait`: from the archive for that terrain, the cache, or a transfer; with `boot`, an empty
+/// store is first filled by an optimisation on the requested terrain.
+pub async fn get_gait(
+    state: &Mutex<Repertoire>,
+    pool: &SimPool,
+    boot: Option<&Bootstrap>,
+    terrain: &str,
+) -> GetGaitResponse {
     let t = match engine::parse_terrain(terrain) {
         Ok(t) => t,
         Err(m) => return GetGaitResponse::failure(m),
@@ -93,6 +152,13 @@ pub async fn get_gait(state: &Mutex<Repertoire>, pool: &SimPool, terrain: &str) 
             };
         }
         if st.store.is_empty() {
+            if let Some(b) = boot {
+                drop(st);
+                if let Err(m) = b.run(state, &name).await {
+                    return GetGaitResponse::failure(m);
+                }
+                return Box::pin(get_gait(state, pool, None, terrain)).await;
+            }
             return GetGaitResponse::failure(format!(
                 "no archive for {name} and no archives at all to transfer from; run an \
                  optimisation first (vsr call optimise --terrain {name})"
@@ -274,6 +340,8 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
             ("in_process".into(), ParameterValue::Boolean(false)),
             ("eval_timeout_s".into(), ParameterValue::Double(120.0)),
             ("discover_timeout_s".into(), ParameterValue::Double(20.0)),
+            ("bootstrap_budget".into(), ParameterValue::Integer(0)),
+            ("bootstrap_timeout_s".into(), ParameterValue::Double(600.0)),
             (
                 "service_mapping".into(),
                 ParameterValue::String(String::new()),
@@ -286,11 +354,18 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     let in_process = rn.param_bool("in_process").unwrap_or(false);
     let eval_timeout = rn.param_f64("eval_timeout_s").unwrap_or(120.0);
     let discover_timeout = rn.param_f64("discover_timeout_s").unwrap_or(20.0);
+    let boot_timeout = rn.param_f64("bootstrap_timeout_s").unwrap_or(600.0);
+    let boot_budget = rn.param_i64("bootstrap_budget").unwrap_or(0);
     anyhow::ensure!(
-        [eval_timeout, discover_timeout]
+        (0..=i64::from(engine::MAX_BUDGET)).contains(&boot_budget),
+        "bootstrap_budget {boot_budget} not in [0, {}]",
+        engine::MAX_BUDGET
+    );
+    anyhow::ensure!(
+        [eval_timeout, discover_timeout, boot_timeout]
             .iter()
             .all(|v| v.is_finite() && *v > 0.0 && *v < 1e6),
-        "eval_timeout_s and discover_timeout_s must be positive seconds"
+        "eval_timeout_s, discover_timeout_s and bootstrap_timeout_s must be positive seconds"
     );
 
     let (gg, gg_bad, _) =
@@ -318,6 +393,8 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
         "TerrainReport",
         &qos::ros_default(),
     )?;
+    let optimise_client =
+        rn.client::<OptimiseRequest, OptimiseResponse>(names::OPTIMISE, "vsr_msgs", "Optimise")?;
     let _spin = rn.spawn_spinner()?;
     let logger = Arc::clone(&rn.logger);
 
@@ -336,6 +413,14 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     let mapping = rn.mapping;
     let context = rn.context.clone();
     let node = Arc::new(Mutex::new(rn.node));
+    let boot = (boot_budget > 0).then(|| Bootstrap {
+        client: optimise_client,
+        node: Arc::clone(&node),
+        budget: u32::try_from(boot_budget).unwrap_or(engine::MAX_BUDGET),
+        timeout: Duration::from_secs_f64(boot_timeout),
+        lock: Mutex::new(()),
+    });
+    let boot = Arc::new(boot);
     let mut pool = SimPool::new(node, context, mapping, in_process, stop.clone());
     pool.chunk_timeout = Duration::from_secs_f64(eval_timeout);
     pool.discover_timeout = Duration::from_secs_f64(discover_timeout);
@@ -345,6 +430,7 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     let mut tasks = Vec::new();
     {
         let (st, p, lg) = (Arc::clone(&state), Arc::clone(&pool), Arc::clone(&logger));
+        let b = Arc::clone(&boot);
         tasks.push(tokio::spawn(serve(
             Arc::new(gg),
             gg_bad,
@@ -353,8 +439,9 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
             GetGaitResponse::failure,
             move |req: GetGaitRequest| {
                 let (st, p, lg) = (Arc::clone(&st), Arc::clone(&p), Arc::clone(&lg));
+                let b = Arc::clone(&b);
                 async move {
-                    let r = get_gait(&st, &p, &req.terrain).await;
+                    let r = get_gait(&st, &p, b.as_ref().as_ref(), &req.terrain).await;
                     log_result(&lg, "get_gait", &req.terrain, r.ok, &r.message);
                     r
                 }
@@ -413,6 +500,7 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
         )));
     }
     {
+        let b = Arc::clone(&boot);
         let (st, p, lg, s) = (
             Arc::clone(&state),
             Arc::clone(&pool),
@@ -432,7 +520,7 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
                         continue;
                     }
                 };
-                let r = get_gait(&st, &p, &report.terrain).await;
+                let r = get_gait(&st, &p, b.as_ref().as_ref(), &report.terrain).await;
                 if r.ok {
                     lg.info(format!(
                         "terrain {}: publishing gait ({}, fitness {:.4})",

@@ -12,7 +12,9 @@
 //! Options: `--id ID` (node name `sim_ID`, default `0`). Parameters (`--ros-args -p`):
 //! `terrain` (flat), `rate` (1.0; 0 stops the live robot), `publish_hz` (20), `episode_s` (25, also
 //! the default for evaluate requests with duration 0), `max_batch` (10000), `genes` (initial gait),
-//! `service_mapping` (empty: from RMW_IMPLEMENTATION).
+//! `live` (true; false: evaluation only, no live robot and nothing published), `publish_clock`
+//! (true; with several sim nodes let only one publish `/clock`), `service_mapping` (empty: from
+//! RMW_IMPLEMENTATION).
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -79,6 +81,8 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
                 "genes".into(),
                 ParameterValue::DoubleArray(DEFAULT_GENES.to_vec()),
             ),
+            ("live".into(), ParameterValue::Boolean(true)),
+            ("publish_clock".into(), ParameterValue::Boolean(true)),
             (
                 "service_mapping".into(),
                 ParameterValue::String(String::new()),
@@ -108,6 +112,8 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
         _ => DEFAULT_GENES.to_vec(),
     };
     let genome = Genome::new(genes, &Shape::biped()).context("parameter genes")?;
+    let live_on = rn.param_bool("live").unwrap_or(true);
+    let publish_clock = rn.param_bool("publish_clock").unwrap_or(true);
 
     let (eval_srv, eval_bad, eval_name) =
         rn.server::<EvaluateRequest, EvaluateResponse>("~/evaluate", "vsr_msgs", "Evaluate")?;
@@ -125,7 +131,11 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
         "MarkerArray",
         &qos::ros_default(),
     )?;
-    let clock = ClockPublisher::new(&mut rn.node)?;
+    let clock = if live_on && publish_clock {
+        Some(ClockPublisher::new(&mut rn.node)?)
+    } else {
+        None
+    };
     let gait_sub = rn.subscription::<Gait>(names::GAIT, "vsr_msgs", "Gait", &qos::latched())?;
     let terrain_sub = rn.subscription::<TerrainReport>(
         names::TERRAIN,
@@ -136,7 +146,8 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
     let _spin = rn.spawn_spinner()?;
     let logger = Arc::clone(&rn.logger);
     logger.info(format!(
-        "sim node up: {eval_name}, live robot on {} at rate {rate}, mapping {:?}",
+        "sim node up: {eval_name}, live robot {} on {} at rate {rate}, mapping {:?}",
+        if live_on { "on" } else { "off" },
         terrain.name(),
         rn.mapping
     ));
@@ -277,16 +288,24 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
     let lv = Arc::clone(&live);
     let s4 = stop.clone();
     let lg = Arc::clone(&logger);
-    let live_thread = std::thread::Builder::new()
-        .name("live-robot".into())
-        .spawn(move || live_loop(lv, pubs, hz, episode_s, s4, lg))?;
+    let live_thread = if live_on {
+        Some(
+            std::thread::Builder::new()
+                .name("live-robot".into())
+                .spawn(move || live_loop(lv, pubs, hz, episode_s, s4, lg))?,
+        )
+    } else {
+        None
+    };
 
     let reason = shutdown::wait_for_stop(&stop, shutdown::run_limit_from_env()).await;
     logger.info(format!("sim node stopping ({reason:?})"));
     for t in [eval_task, run_task, gait_task, terrain_task] {
         let _ = tokio::time::timeout(Duration::from_secs(5), t).await;
     }
-    let _ = live_thread.join();
+    if let Some(t) = live_thread {
+        let _ = t.join();
+    }
     Ok(())
 }
 
@@ -338,7 +357,7 @@ fn apply_run_gait(live: &Mutex<LiveCmd>, req: &RunGaitRequest) -> Result<String,
 struct LivePubs {
     state: Publisher<RobotState>,
     markers: Publisher<MarkerArray>,
-    clock: ClockPublisher,
+    clock: Option<ClockPublisher>,
 }
 
 fn point(p: [f64; 2]) -> Point {
@@ -420,7 +439,9 @@ fn live_loop(
             }
         }
         let t_total = offset + sim.time_s();
-        pubs.clock.publish_secs(t_total);
+        if let Some(c) = &pubs.clock {
+            c.publish_secs(t_total);
+        }
         let stamp = Time::from_nanos((t_total * 1e9) as i64);
         let header = Header {
             stamp,

@@ -1,0 +1,245 @@
+//! `vsr render`: a gait as an animated GIF, an animated SVG or a strobe PNG; an archive as a heat
+//! map with strobes of its best elites.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use sim_core::{EvalConfig, Genome};
+use vsr_render::{ArchiveOptions, ColourBy, RenderOptions, StrobeOptions};
+
+use super::error::{CliError, CliResult};
+use super::input;
+
+/// What the voxels' colour shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Colour {
+    /// Area ratio (current / rest area).
+    Area,
+    /// Control signal u ∈ [−1, 1].
+    Control,
+}
+
+/// Arguments of `vsr render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Terrain: a built-in name (`vsr terrains`) or a spec like `triangles:period=3,height=0.4`
+    /// (default flat). With --archive, the terrain the best elites are re-simulated on.
+    #[arg(long)]
+    pub terrain: Option<String>,
+    /// Terrain from a file of `x,y` points, one a line (metres).
+    #[arg(long, value_name = "FILE")]
+    pub terrain_file: Option<PathBuf>,
+    /// Genes in [0,1], comma-separated: amplitude, frequency, one phase per column.
+    /// Default: the reference gait 0.8708,0.7708,0.1789,0.0995,0.4145.
+    #[arg(long, allow_hyphen_values = true)]
+    pub genes: Option<String>,
+    /// An archive (optim GridArchive JSON) to draw as a heat map with strobes of its best elites;
+    /// --out must then be a .png.
+    #[arg(long, value_name = "FILE", conflicts_with = "genes")]
+    pub archive: Option<PathBuf>,
+    /// Output file: .gif (animation), .svg (animated SVG) or .png (strobe, or archive map).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Frames per second of the animation (at most 50).
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    pub fps: f64,
+    /// Episode length in simulated seconds.
+    #[arg(long, default_value_t = 25.0, allow_hyphen_values = true)]
+    pub duration: f64,
+    /// What the voxels' colour shows.
+    #[arg(long, value_enum, default_value_t = Colour::Area)]
+    pub colour: Colour,
+    /// Picture width in px (default: 320 for GIF, 640 for SVG, 1200 for PNG).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Picture height in px (default: 200 for GIF, 400 for SVG, 640 for the archive map; a
+    /// strobe's height follows from the run).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Width of the world shown by the animation, in metres (the robot is 9 m wide).
+    #[arg(long, default_value_t = 30.0, value_name = "M", allow_hyphen_values = true)]
+    pub view: f64,
+    /// Seconds between two outlines of a strobe (default: 1 s, 2.5 s in the archive map).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub every: Option<f64>,
+    /// How many of the archive's best elites get a strobe.
+    #[arg(long, default_value_t = 5)]
+    pub top: usize,
+}
+
+/// Output format, from the `--out` file's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Gif,
+    Svg,
+    Png,
+}
+
+fn format_of(path: &Path) -> CliResult<Format> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("gif") => Ok(Format::Gif),
+        Some("svg") => Ok(Format::Svg),
+        Some("png") => Ok(Format::Png),
+        _ => Err(CliError::input(format!(
+            "--out {}: unknown picture type (use .gif, .svg or .png)",
+            path.display()
+        ))),
+    }
+}
+
+fn create(path: &Path) -> CliResult<BufWriter<File>> {
+    File::create(path)
+        .map(BufWriter::new)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", path.display())))
+}
+
+fn render_err(e: vsr_render::RenderError) -> CliError {
+    match e {
+        vsr_render::RenderError::Options(m) => CliError::Input(m),
+        other => CliError::Runtime(anyhow::anyhow!(other)),
+    }
+}
+
+fn positive(name: &str, v: f64) -> CliResult<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::input(format!("{name} must be a positive number, got {v}")))
+    }
+}
+
+/// Run `vsr render`.
+pub fn run(args: &RenderArgs) -> CliResult {
+    let format = format_of(&args.out)?;
+    let terrain = input::terrain(args.terrain.as_deref(), args.terrain_file.as_deref())?;
+    let cfg = EvalConfig {
+        duration_s: input::duration(args.duration)?,
+        ..EvalConfig::default()
+    };
+    if let Some(e) = args.every {
+        positive("--every", e)?;
+    }
+
+    if let Some(path) = &args.archive {
+        if format != Format::Png {
+            return Err(CliError::input(format!(
+                "--archive draws a PNG: --out {} must end in .png",
+                args.out.display()
+            )));
+        }
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::input(format!("cannot read archive {}: {e}", path.display())))?;
+        let archive = optim::GridArchive::from_json(&text)
+            .map_err(|e| CliError::input(format!("bad archive {}: {e}", path.display())))?;
+        if archive.shape().len() != 2 {
+            return Err(CliError::input(format!(
+                "archive {} has {} axes; the heat map needs 2",
+                path.display(),
+                archive.shape().len()
+            )));
+        }
+        let defaults = ArchiveOptions::default();
+        let opts = ArchiveOptions {
+            width: args.width.unwrap_or(defaults.width),
+            height: args.height.unwrap_or(defaults.height),
+            top: args.top,
+            every_s: args.every.unwrap_or(defaults.every_s),
+            eval: cfg,
+            ..defaults
+        };
+        let mut w = create(&args.out)?;
+        let (pw, ph) = vsr_render::archive_png(&archive, &terrain, &opts, &mut w).map_err(render_err)?;
+        w.flush()?;
+        println!(
+            "wrote {} ({pw}x{ph} px, {} elites, top {} re-simulated on {})",
+            args.out.display(),
+            archive.len(),
+            args.top.min(archive.len()),
+            terrain.name()
+        );
+        return Ok(());
+    }
+
+    let genome = match &args.genes {
+        Some(text) => input::genome(text, &cfg.shape)?,
+        None => Genome::new(input::BUILTIN_GAIT.to_vec(), &cfg.shape)
+            .map_err(|e| CliError::Runtime(anyhow::anyhow!("built-in gait: {e}")))?,
+    };
+    let anim = |w: u32, h: u32| RenderOptions {
+        width: args.width.unwrap_or(w),
+        height: args.height.unwrap_or(h),
+        fps: args.fps,
+        duration_s: Some(cfg.duration_s),
+        colour_by: match args.colour {
+            Colour::Area => ColourBy::AreaRatio,
+            Colour::Control => ColourBy::Control,
+        },
+        view_width_m: args.view,
+    };
+    // check the options before simulating
+    let opts = match format {
+        Format::Gif => Some(anim(320, 200)),
+        Format::Svg => Some(anim(640, 400)),
+        Format::Png => None,
+    };
+    if let Some(o) = &opts {
+        o.validate().map_err(render_err)?;
+    }
+    let trace = vsr_render::simulate(&genome, &terrain, &cfg)
+        .map_err(|e| CliError::Runtime(anyhow::anyhow!("{e}")))?;
+    let dx = match (trace.frames.first(), trace.frames.last()) {
+        (Some(a), Some(b)) => b.centre[0] - a.centre[0],
+        _ => 0.0,
+    };
+    let mut w = create(&args.out)?;
+    let what = match (format, opts) {
+        (Format::Gif, Some(o)) => {
+            let n = vsr_render::gif(&trace, &terrain, &o, &mut w).map_err(render_err)?;
+            format!("{}x{} px, {n} frames at {} fps", o.width, o.height, o.fps)
+        }
+        (Format::Svg, Some(o)) => {
+            let s = vsr_render::svg(&trace, &terrain, &o).map_err(render_err)?;
+            w.write_all(s.as_bytes())?;
+            format!("{}x{} px, {} frames at {} fps", o.width, o.height, o.frame_count(&trace), o.fps)
+        }
+        _ => {
+            let o = StrobeOptions {
+                width: args.width.unwrap_or(1200),
+                every_s: args.every.unwrap_or(1.0),
+                title: None,
+            };
+            let (pw, ph) = vsr_render::strobe_png(&trace, &terrain, &o, &mut w).map_err(render_err)?;
+            format!("{pw}x{ph} px, an outline every {} s", o.every_s)
+        }
+    };
+    w.flush()?;
+    println!(
+        "wrote {} ({what}); terrain {}, Δx {:+.3} m in {} s",
+        args.out.display(),
+        terrain.name(),
+        dx,
+        cfg.duration_s
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_extension_picks_the_format() {
+        assert_eq!(format_of(Path::new("a.GIF")).ok(), Some(Format::Gif));
+        assert_eq!(format_of(Path::new("a.svg")).ok(), Some(Format::Svg));
+        assert_eq!(format_of(Path::new("x/a.png")).ok(), Some(Format::Png));
+        for bad in ["a.jpg", "a", "gif"] {
+            assert!(matches!(format_of(Path::new(bad)), Err(CliError::Input(_))), "{bad}");
+        }
+    }
+}
