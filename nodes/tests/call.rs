@@ -129,10 +129,9 @@ fn vsr_call_against_the_nodes() {
     ]);
     succeeds(&["get-gait", "--terrain", "flat", "--json"]);
     succeeds(&["get-gait", "--terrain", "spiky", "--timeout", "60"]);
+    // No --sim: the first sim node on the graph.
     succeeds(&[
         "evaluate",
-        "--sim",
-        "7",
         "--terrain",
         "flat",
         "--duration",
@@ -166,15 +165,7 @@ fn vsr_call_against_the_nodes() {
         ],
         "expected 5 genes",
     );
-    succeeds(&[
-        "run-gait",
-        "--sim",
-        "7",
-        "--terrain",
-        "spiky",
-        "--rate",
-        "2",
-    ]);
+    succeeds(&["run-gait", "--terrain", "spiky", "--rate", "2"]);
     fails_with(&["run-gait", "--sim", "7", "--rate", "1e9"], "rate");
     fails_with(&["get-archive", "--id", "nope"], "nope");
     succeeds(&["report-terrain", "--terrain", "spiky"]);

@@ -75,7 +75,10 @@ pub struct Preset {
     /// rest length within a few steps), while the robot itself stays far below 10 m/s; a diverging
     /// solver exceeds any such bound within a few steps.
     pub max_body_speed_mps: f64,
-    /// Stability limit: a contact deeper than this (m) aborts the evaluation with an error.
+    /// Stability limit, m: a square corner deeper than this inside the ground (its distance to the
+    /// terrain profile) aborts the evaluation with an error. Tested every step cheaply through the
+    /// contact depths, exactly only when a contact is that deep. 2D-VSR-Sim's transient
+    /// penetrations reach 0.36 (SIM-REFERENCE §10).
     pub max_penetration_m: f64,
     /// Archive bounds `[[squish_min, squish_max], [wobble_min, wobble_max]]` in m² and rad² for the
     /// 10×10 grid (values outside are clipped into the edge cells). Provisional: squish [0, 1.6],

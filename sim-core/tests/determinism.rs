@@ -81,3 +81,33 @@ fn simulation_stepping_matches_evaluate() {
     assert_eq!((sim.centre()[0] - x0).to_bits(), e.delta_x.to_bits());
     assert_eq!(sim.steps(), e.steps);
 }
+
+/// Switching the gait live (the ROS sim node) takes effect from the next step and is deterministic.
+#[test]
+fn set_genome_switches_the_gait_live() {
+    let gs = genomes(2, 5);
+    let t = Terrain::parse("flat").unwrap();
+    let cfg = EvalConfig::default();
+    let run = |switch: bool| {
+        let mut sim = Simulation::new(&gs[0], &t, &cfg).unwrap();
+        for k in 0..600 {
+            if switch && k == 300 {
+                sim.set_genome(&gs[1]).unwrap();
+            }
+            sim.step().unwrap();
+        }
+        (sim.centre(), sim.frame())
+    };
+    let (a, fa) = run(false);
+    let (b, fb) = run(true);
+    let (b2, fb2) = run(true);
+    assert_ne!(a, b);
+    assert_eq!(b, b2);
+    assert_eq!(fb, fb2);
+    assert_ne!(fa, fb);
+    let wide = Shape::from_cells(&[(0, 0), (1, 0), (2, 0), (3, 0)]).unwrap();
+    let mut sim = Simulation::new(&gs[0], &t, &cfg).unwrap();
+    assert!(sim
+        .set_genome(&Genome::new(vec![0.5; 6], &wide).unwrap())
+        .is_err());
+}

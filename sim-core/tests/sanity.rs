@@ -171,3 +171,39 @@ fn terrain_lookup_does_not_grow_with_segment_count() {
     let (lo, hi) = dense.quads_in(0.0, 1.3);
     assert!(hi - lo <= 40, "{}", hi - lo);
 }
+
+/// Custom terrains simulate without error: parametric specs, and a point list with an exactly
+/// vertical 0.6 m step (equal consecutive x) right in front of the robot.
+#[test]
+fn custom_terrains_simulate() {
+    let step = Terrain::from_points(
+        "step",
+        &[(-100.0, 0.0), (6.0, 0.0), (6.0, 0.6), (100.0, 0.6)],
+    )
+    .unwrap();
+    let csv = Terrain::parse_points_csv("csv", "x,y\n-100,0\n-3,0.2\n0,0\n3,0.3\n100,0\n").unwrap();
+    let cfg = EvalConfig {
+        duration_s: 10.0,
+        ..EvalConfig::default()
+    };
+    let specs = [
+        "triangles:period=3,height=0.4",
+        "sawtooth:period=2,height=0.3",
+        "slope:grade=0.1",
+        "valley:grade=0.1",
+        "flat:height=2",
+    ];
+    let mut terrains: Vec<Terrain> = specs.iter().map(|s| Terrain::parse(s).unwrap()).collect();
+    terrains.push(step);
+    terrains.push(csv);
+    for t in &terrains {
+        for g in [
+            [0.8708, 0.7708, 0.1789, 0.0995, 0.4145],
+            [0.8708, 0.7708, 0.4145, 0.0995, 0.1789],
+        ] {
+            let e = evaluate(&genome(&g), t, &cfg).unwrap_or_else(|e| panic!("{}: {e}", t.name()));
+            println!("{}: ΔX {:.3}", t.name(), e.delta_x);
+            assert!(e.fitness.is_finite() && e.fitness < 10.0);
+        }
+    }
+}

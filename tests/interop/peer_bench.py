@@ -35,7 +35,7 @@ def concurrent(calls):
                 for s in cl.reader.take(N=4):
                     if s is not None and s.client_guid == cl.guid:
                         replies[i] = s
-        time.sleep(0.002)
+        time.sleep(0.0002)
     return replies, time.monotonic() - t0
 
 

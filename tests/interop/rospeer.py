@@ -211,5 +211,5 @@ class CycloneClient:
                 if s is not None and s.client_guid == self.guid:
                     # ros2-client echoes the header bytes; seq comes back as sent.
                     return s, time.monotonic() - t0
-            time.sleep(0.002)
+            time.sleep(0.0002)
         return None, time.monotonic() - t0

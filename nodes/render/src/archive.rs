@@ -163,8 +163,12 @@ pub fn archive_png<W: Write>(
             let (px, py) = chart.backend_coord(&c);
             map.draw(&Circle::new((px, py), font as i32 * 7 / 10, WHITE.filled()))
                 .map_err(derr)?;
-            map.draw(&Circle::new((px, py), font as i32 * 7 / 10, ink.stroke_width(1)))
-                .map_err(derr)?;
+            map.draw(&Circle::new(
+                (px, py),
+                font as i32 * 7 / 10,
+                ink.stroke_width(1),
+            ))
+            .map_err(derr)?;
             map.draw(&Text::new(
                 format!("{}", rank + 1),
                 (px - font as i32 * 3 / 10, py - font as i32 / 2),
@@ -185,8 +189,12 @@ pub fn archive_png<W: Write>(
             .map_err(derr)?;
         }
         let st = (FAMILY, font).into_font().color(&ink);
-        bar.draw(&Text::new(format!("{fmax:.2}"), (28, top - font as i32 / 2), st.clone()))
-            .map_err(derr)?;
+        bar.draw(&Text::new(
+            format!("{fmax:.2}"),
+            (28, top - font as i32 / 2),
+            st.clone(),
+        ))
+        .map_err(derr)?;
         bar.draw(&Text::new("0", (28, bottom - font as i32 / 2), st.clone()))
             .map_err(derr)?;
         bar.draw(&Text::new("m/s", (6, top - font as i32 * 2), st.clone()))
@@ -210,7 +218,8 @@ pub fn archive_png<W: Write>(
                     Ok(tr) => draw_strobe(&sub, tr, terrain, opts.every_s, &title, font)?,
                     Err(err) => {
                         sub.fill(&rgb(colours::SKY)).map_err(derr)?;
-                        sub.draw(&Text::new(title, (4, 3), st.clone())).map_err(derr)?;
+                        sub.draw(&Text::new(title, (4, 3), st.clone()))
+                            .map_err(derr)?;
                         sub.draw(&Text::new(
                             format!("re-simulation on {} failed: {err}", terrain.name()),
                             (4, 6 + font as i32),

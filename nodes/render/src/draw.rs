@@ -18,9 +18,8 @@ pub(crate) const FAMILY: &str = "sans-serif";
 
 pub(crate) fn ensure_font() -> Result<(), RenderError> {
     static DONE: OnceLock<bool> = OnceLock::new();
-    let ok = *DONE.get_or_init(|| {
-        plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok()
-    });
+    let ok = *DONE
+        .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
     if ok {
         Ok(())
     } else {
@@ -68,8 +67,11 @@ pub(crate) fn draw_terrain(
     poly.push((px(cam, [xl, 0.0]).0, bottom));
     area.draw(&Polygon::new(poly, rgb(colours::GROUND).filled()))
         .map_err(derr)?;
-    area.draw(&PathElement::new(line, rgb(colours::GROUND_LINE).stroke_width(1)))
-        .map_err(derr)?;
+    area.draw(&PathElement::new(
+        line,
+        rgb(colours::GROUND_LINE).stroke_width(1),
+    ))
+    .map_err(derr)?;
     Ok(())
 }
 
@@ -197,13 +199,7 @@ pub(crate) fn render_frame(
         h as i32 - font_px as i32 - 2,
         font_px,
     )?;
-    draw_robot(
-        &area,
-        frame,
-        &cam,
-        Some(opts.colour_by),
-        rgb(colours::INK),
-    )?;
+    draw_robot(&area, frame, &cam, Some(opts.colour_by), rgb(colours::INK))?;
     let style = (FAMILY, font_px).into_font().color(&rgb(colours::INK));
     area.draw(&Text::new(
         format!("t = {:5.2} s", frame.t_s),
@@ -218,14 +214,7 @@ pub(crate) fn render_frame(
     ))
     .map_err(derr)?;
     let lw = (w as i32 / 4).max(40);
-    draw_legend(
-        &area,
-        opts.colour_by,
-        w as i32 - lw - 6,
-        3,
-        lw,
-        font_px,
-    )?;
+    draw_legend(&area, opts.colour_by, w as i32 - lw - 6, 3, lw, font_px)?;
     area.present().map_err(derr)?;
     Ok(())
 }

@@ -11,7 +11,10 @@ use crate::draw::{ensure_font, render_frame};
 use crate::{cameras, colours, frame_at, voxel_palette, RenderError, RenderOptions};
 
 /// Palette index never drawn: the transparent pixels of delta frames.
-const TRANSPARENT: u8 = 255;
+const TRANSPARENT: u8 = 0;
+/// Palette entries: 128, so LZW codes start at 8 bits (the encoder sizes them by the largest
+/// index used).
+const PALETTE_LEN: usize = 128;
 
 /// The GIF's global palette and an exact-then-nearest RGB → index map.
 struct Palette {
@@ -27,6 +30,7 @@ fn blend(a: [u8; 3], b: [u8; 3], t: f64) -> [u8; 3] {
 impl Palette {
     fn new() -> Palette {
         let mut c = vec![
+            [255, 0, 255], // TRANSPARENT
             colours::SKY,
             colours::GROUND,
             colours::GROUND_LINE,
@@ -36,21 +40,21 @@ impl Palette {
         c.extend(voxel_palette());
         // anti-aliased text and edges: blends of the fixed colours
         let pairs = [
-            (colours::INK, colours::SKY, 40),
-            (colours::INK, colours::GROUND, 24),
-            (colours::GROUND_LINE, colours::SKY, 24),
-            (colours::GROUND_LINE, colours::GROUND, 16),
-            (colours::MARKER, colours::GROUND, 8),
-            (colours::GROUND, colours::SKY, 16),
+            (colours::INK, colours::SKY, 24),
+            (colours::INK, colours::GROUND, 12),
+            (colours::GROUND_LINE, colours::SKY, 12),
+            (colours::GROUND_LINE, colours::GROUND, 12),
+            (colours::MARKER, colours::GROUND, 6),
+            (colours::GROUND, colours::SKY, 8),
         ];
         for (a, b, n) in pairs {
             for i in 1..n {
                 c.push(blend(a, b, i as f64 / n as f64));
             }
         }
-        c.truncate(TRANSPARENT as usize);
-        while c.len() < 256 {
-            c.push([255, 0, 255]);
+        c.truncate(PALETTE_LEN);
+        while c.len() < PALETTE_LEN {
+            c.push(colours::SKY);
         }
         Palette {
             colours: c,
@@ -67,7 +71,7 @@ impl Palette {
             return i;
         }
         let mut best = (u32::MAX, 0u8);
-        for (i, c) in self.colours.iter().enumerate().take(TRANSPARENT as usize) {
+        for (i, c) in self.colours.iter().enumerate().skip(1) {
             let d = (0..3)
                 .map(|k| {
                     let e = c[k] as i32 - rgb[k] as i32;
@@ -104,7 +108,12 @@ fn changed_box(a: &[u8], b: &[u8], w: usize) -> Option<(usize, usize, usize, usi
             continue;
         }
         let l = ra.iter().zip(rb).position(|(p, q)| p != q).unwrap_or(0);
-        let r = w - ra.iter().rev().zip(rb.iter().rev()).position(|(p, q)| p != q).unwrap_or(0);
+        let r = w - ra
+            .iter()
+            .rev()
+            .zip(rb.iter().rev())
+            .position(|(p, q)| p != q)
+            .unwrap_or(0);
         x0 = x0.min(l);
         x1 = x1.max(r);
         y0 = y0.min(y);
@@ -192,7 +201,8 @@ mod tests {
             assert_eq!(p.colours[i as usize], c);
             assert_ne!(i, TRANSPARENT);
         }
-        assert_eq!(p.colours[p.index(colours::SKY) as usize], colours::SKY);
+        let sky = p.index(colours::SKY);
+        assert_eq!(p.colours[sky as usize], colours::SKY);
     }
 
     #[test]

@@ -221,7 +221,11 @@ impl RenderOptions {
 }
 
 /// Simulates `genome` on `terrain` with `cfg`, recording every step, and returns the trace.
-pub fn simulate(genome: &Genome, terrain: &Terrain, cfg: &EvalConfig) -> Result<Trace, RenderError> {
+pub fn simulate(
+    genome: &Genome,
+    terrain: &Terrain,
+    cfg: &EvalConfig,
+) -> Result<Trace, RenderError> {
     let cfg = EvalConfig {
         trace_every: Some(1),
         ..cfg.clone()
@@ -341,7 +345,11 @@ pub fn voxel_colour(t: f64) -> [u8; 3] {
         [244.0, 154.0, 123.0],
         [180.0, 4.0, 38.0],
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.5 } * 4.0;
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    } * 4.0;
     let i = (t.floor() as usize).min(3);
     let f = t - i as f64;
     let (a, b) = (STOPS[i], STOPS[i + 1]);
@@ -350,7 +358,7 @@ pub fn voxel_colour(t: f64) -> [u8; 3] {
 }
 
 /// Number of distinct colours of the voxel scale (values are quantised to these steps).
-pub const VOXEL_COLOUR_STEPS: usize = 64;
+pub const VOXEL_COLOUR_STEPS: usize = 32;
 
 /// The quantised colour of a voxel value `v` over `range`: one of [`VOXEL_COLOUR_STEPS`] colours.
 pub fn value_colour(v: f64, range: (f64, f64)) -> [u8; 3] {
@@ -360,7 +368,11 @@ pub fn value_colour(v: f64, range: (f64, f64)) -> [u8; 3] {
 /// `v` over `range` as a fraction in [0, 1], quantised to [`VOXEL_COLOUR_STEPS`] steps.
 pub(crate) fn quantise(v: f64, range: (f64, f64)) -> f64 {
     let t = (v - range.0) / (range.1 - range.0);
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.5 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
     let n = (VOXEL_COLOUR_STEPS - 1) as f64;
     (t * n).round() / n
 }
@@ -383,7 +395,11 @@ pub fn viridis(t: f64) -> [u8; 3] {
         [94.0, 201.0, 98.0],
         [253.0, 231.0, 37.0],
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * 4.0;
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
     let i = (t.floor() as usize).min(3);
     let f = t - i as f64;
     let (a, b) = (STOPS[i], STOPS[i + 1]);

@@ -99,8 +99,8 @@ fn runs_from_checkpoints(dir: &Path) -> Result<Vec<Run>, RenderError> {
     let mut out = Vec::new();
     for p in json_files(dir)? {
         let text = fs::read_to_string(&p).map_err(io(&p))?;
-        let c: Checkpoint =
-            serde_json::from_str(&text).map_err(|e| bad(&p, format!("not a run checkpoint: {e}")))?;
+        let c: Checkpoint = serde_json::from_str(&text)
+            .map_err(|e| bad(&p, format!("not a run checkpoint: {e}")))?;
         out.push((
             c.spec.algorithm,
             c.train_terrain,
@@ -220,7 +220,10 @@ mod tests {
 
     #[test]
     fn slugs_match_the_experiment() {
-        assert_eq!(slug("triangles:period=3,height=0.4"), "triangles_period_3_height_0_4");
+        assert_eq!(
+            slug("triangles:period=3,height=0.4"),
+            "triangles_period_3_height_0_4"
+        );
         assert_eq!(slug("flat"), "flat");
     }
 }

@@ -5,7 +5,9 @@ use std::io::Write;
 use plotters::prelude::*;
 use sim_core::{Terrain, Trace, TraceFrame};
 
-use crate::draw::{derr, draw_markers, draw_robot, draw_terrain, ensure_font, marker_step, rgb, Area, FAMILY};
+use crate::draw::{
+    derr, draw_markers, draw_robot, draw_terrain, ensure_font, marker_step, rgb, Area, FAMILY,
+};
 use crate::{colours, frame_at, viridis, Camera, RenderError};
 
 /// Options of [`strobe_png`].
@@ -55,7 +57,12 @@ fn strobe_frames(trace: &Trace, every_s: f64) -> Vec<&TraceFrame> {
 
 /// World extent (x min, x max, y min, y max) of the robot over `frames` and of the terrain below it.
 fn extent(frames: &[&TraceFrame], terrain: &Terrain) -> [f64; 4] {
-    let mut e = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    let mut e = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for f in frames {
         for v in &f.voxels {
             for c in &v.corners {
@@ -143,7 +150,10 @@ pub(crate) fn draw_strobe(
         let c = rgb(viridis(0.85 * f.t_s / t_end));
         area.draw(&Text::new(
             format!("{:.0} s", f.t_s),
-            (x.round() as i32 - font_px as i32, y.round() as i32 - font_px as i32 - 2),
+            (
+                x.round() as i32 - font_px as i32,
+                y.round() as i32 - font_px as i32 - 2,
+            ),
             (FAMILY, font_px).into_font().color(&c),
         ))
         .map_err(derr)?;
@@ -213,7 +223,12 @@ pub fn strobe_png<W: Write>(
 }
 
 /// Encodes an RGB buffer as PNG.
-pub(crate) fn write_png<W: Write>(w: W, width: u32, height: u32, rgb: &[u8]) -> Result<(), RenderError> {
+pub(crate) fn write_png<W: Write>(
+    w: W,
+    width: u32,
+    height: u32,
+    rgb: &[u8],
+) -> Result<(), RenderError> {
     let mut enc = png::Encoder::new(w, width, height);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);

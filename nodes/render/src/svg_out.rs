@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use sim_core::{Terrain, Trace};
 
 use crate::draw::marker_step;
-use crate::{colours, frame_at, value_colour, RenderError, RenderOptions};
+use crate::{cameras, colours, frame_at, value_colour, Camera, RenderError, RenderOptions};
 
 fn hex(c: [u8; 3]) -> String {
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
@@ -60,18 +60,19 @@ pub fn svg(trace: &Trace, terrain: &Terrain, opts: &RenderOptions) -> Result<Str
         hex(colours::SKY)
     );
 
-    // world group: y up, robot centre at (w/2, 0.55 h); the inner group pans with the robot
+    // world group: y up; the inner group pans as the camera does
+    let cams = cameras(trace, opts);
+    let (Some(cam0), true) = (cams.first().copied(), cams.len() == n + 1) else {
+        return Err(RenderError::EmptyTrace);
+    };
+    let _ = writeln!(o, r#"<g transform="scale({} {})">"#, num(s), num(-s));
+    let pan = |c: &Camera| format!("{} {}", num(-c.x0), num(-c.y0));
     let _ = writeln!(
         o,
-        r#"<g transform="translate({} {}) scale({} {})">"#,
-        num(w / 2.0),
-        num(0.55 * h),
-        num(s),
-        num(-s)
+        r#"<g id="camera" transform="translate({})">"#,
+        pan(&cam0)
     );
-    let cam = |k: usize| format!("{} {}", num(-frames[k].centre[0]), num(-frames[k].centre[1]));
-    let _ = writeln!(o, r#"<g id="camera" transform="translate({})">"#, cam(0));
-    let pans: Vec<String> = (0..=n).map(cam).collect();
+    let pans: Vec<String> = cams.iter().map(pan).collect();
     let _ = writeln!(
         o,
         r#"<animateTransform attributeName="transform" type="translate" dur="{dur_s}" repeatCount="indefinite" values="{}"/>"#,
@@ -79,15 +80,9 @@ pub fn svg(trace: &Trace, terrain: &Terrain, opts: &RenderOptions) -> Result<Str
     );
 
     // terrain over everything the camera sees during the run
-    let (mut xmin, mut xmax, mut ymin) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
-    for f in &frames {
-        xmin = xmin.min(f.centre[0]);
-        xmax = xmax.max(f.centre[0]);
-        ymin = ymin.min(f.centre[1]);
-    }
-    let half = 0.5 * opts.view_width_m + 1.0;
-    let (xl, xr) = (xmin - half, xmax + half);
-    let bottom = ymin - h / s;
+    let xl = cams.iter().map(|c| c.x0).fold(f64::INFINITY, f64::min) - 1.0;
+    let xr = cams.iter().map(|c| c.x0).fold(f64::NEG_INFINITY, f64::max) + w / s + 1.0;
+    let bottom = cams.iter().map(|c| c.y0).fold(f64::INFINITY, f64::min) - h / s - 1.0;
     let pts = terrain.points();
     let i0 = pts.partition_point(|p| p.0 <= xl);
     let i1 = pts.partition_point(|p| p.0 < xr);
@@ -116,9 +111,13 @@ pub fn svg(trace: &Trace, terrain: &Terrain, opts: &RenderOptions) -> Result<Str
     );
     // distance markers with labels (text is drawn upright: scale back to px)
     let step = marker_step(opts.view_width_m);
-    let label_dy = 0.45 * h / s - 1.5 * font_px / s; // from the centre line to near the bottom
+    let label_y = cam0.y0 - (h - 1.5 * font_px) / s; // near the bottom of the first view
     let mut k = (xl / step).ceil() as i64;
-    let _ = writeln!(o, r#"<g id="markers" fill="{}">"#, hex(colours::GROUND_LINE));
+    let _ = writeln!(
+        o,
+        r#"<g id="markers" fill="{}">"#,
+        hex(colours::GROUND_LINE)
+    );
     while k as f64 * step <= xr {
         let x = k as f64 * step;
         let y = terrain.height_at(x);
@@ -130,12 +129,11 @@ pub fn svg(trace: &Trace, terrain: &Terrain, opts: &RenderOptions) -> Result<Str
             y1 = num(y - 2.0 / s),
             y2 = num(bottom),
         );
-        // labels sit at a fixed screen height: below the robot's lowest centre
         let _ = writeln!(
             o,
             r#"<text transform="translate({} {}) scale({} {})">{} m</text>"#,
             num(x + 3.0 / s),
-            num(ymin - label_dy),
+            num(label_y),
             num(1.0 / s),
             num(-1.0 / s),
             num(x)
@@ -155,7 +153,10 @@ pub fn svg(trace: &Trace, terrain: &Terrain, opts: &RenderOptions) -> Result<Str
                 .join(" ")
         };
         let fill_of = |k: usize| {
-            let val = frames[k].voxels.get(v).map_or(cb.value(vs), |x| cb.value(x));
+            let val = frames[k]
+                .voxels
+                .get(v)
+                .map_or(cb.value(vs), |x| cb.value(x));
             hex(value_colour(val, cb.range()))
         };
         let _ = writeln!(
@@ -271,6 +272,6 @@ mod tests {
         assert_eq!(num(1.0), "1");
         assert_eq!(num(-0.00001), "0");
         assert_eq!(num(2.50004), "2.5");
-        assert_eq!(num(-3.14159), "-3.1416");
+        assert_eq!(num(-1.23456), "-1.2346");
     }
 }

@@ -2,7 +2,9 @@
 
 use std::time::Duration;
 
-use ros2_client::{Client, Message, Node};
+use ros2_client::{Client, Context, Message, Node};
+
+use crate::graph;
 
 /// Why a call failed.
 #[derive(Debug, thiserror::Error)]
@@ -33,10 +35,14 @@ pub enum CallError {
     },
 }
 
-/// Waits until the server's request reader and reply writer are matched (needs a running Spinner).
+/// Waits until the service's server is there: ros2-client's match tracking (needs a running
+/// Spinner, and misses matches that happened before the Spinner listened), or else the DDS graph
+/// showing the server's request reader and reply writer, plus a short grace period for both sides
+/// to finish matching (otherwise the first reply can go to nobody).
 pub async fn wait_for_service<Req, Resp>(
     client: &Client<Req, Resp>,
     node: &Node,
+    context: &Context,
     service: &str,
     timeout: Duration,
 ) -> Result<(), CallError>
@@ -44,7 +50,19 @@ where
     Req: Message + 'static,
     Resp: Message + 'static,
 {
-    tokio::time::timeout(timeout, client.wait_for_service(node))
+    let by_graph = async {
+        while !graph::service_server_present(context, service) {
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        tokio::time::sleep(Duration::from_millis(500)).await;
+    };
+    let waited = async {
+        tokio::select! {
+            _ = client.wait_for_service(node) => {},
+            _ = by_graph => {},
+        }
+    };
+    tokio::time::timeout(timeout, waited)
         .await
         .map_err(|_| CallError::NoService {
             service: service.to_string(),

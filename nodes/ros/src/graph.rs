@@ -23,6 +23,21 @@ pub fn discovered_services(context: &Context, keep: impl Fn(&str) -> bool) -> Ve
     names.into_iter().collect()
 }
 
+/// True if the graph shows a server for `service` (ROS name): a reader on `rq<name>Request` and
+/// a writer on `rr<name>Reply`.
+pub fn service_server_present(context: &Context, service: &str) -> bool {
+    let dp = context.domain_participant();
+    let rq = format!("rq{service}Request");
+    let rr = format!("rr{service}Reply");
+    dp.discovered_readers()
+        .iter()
+        .any(|r| r.subscription_topic_data.topic_name == rq)
+        && dp
+            .discovered_writers()
+            .iter()
+            .any(|w| w.publication_topic_data.topic_name == rr)
+}
+
 /// True if `name` is `<prefix><one path segment><suffix>`, e.g. `/vsr/sim_*/evaluate`.
 pub fn matches_one_segment(name: &str, prefix: &str, suffix: &str) -> bool {
     name.strip_prefix(prefix)

@@ -8,6 +8,7 @@ pub mod client;
 pub mod clock;
 pub mod env;
 pub mod graph;
+pub mod introspection;
 pub mod log;
 pub mod node;
 pub mod qos;

@@ -6,11 +6,12 @@ use ros2_client::{builtin_interfaces::Time, ros2::LogLevel, NodeLoggingHandle, R
 /// `/clock` type clash of ros2-client's own sim-time reader and shutdown chatter are noise);
 /// ros2-client's own copy of rosout lines off ([`RosLogger`] writes them itself); its warning for
 /// every Enhanced-mapping request without a related sample identity (it falls back to the
-/// request's own identity, which is what the reply needs) off.
+/// request's own identity, which is what the reply needs) off; its "ROS_DISTRO is not set" warning
+/// off (that is normal without a ROS install; [`crate::RosNode::start`] warns on a real mismatch).
 pub fn default_filter(level: &str) -> String {
     format!(
         "{level},rustdds=off,ros2_client=warn,ros2_client::rosout=off,\
-         ros2_client::service::wrappers=error"
+         ros2_client::service::wrappers=error,ros2_client::distributions=error"
     )
 }
 

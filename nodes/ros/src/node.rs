@@ -147,6 +147,15 @@ impl RosNode {
                 );
             }
         }
+        if let Ok(d) = std::env::var("ROS_DISTRO") {
+            let built = ros2_client::COMPILED_ROS_DISTRO.as_str();
+            if !d.trim().is_empty() && !d.trim().eq_ignore_ascii_case(built) {
+                tracing::warn!(
+                    "ROS_DISTRO={d} but this build speaks {built} (the Gid layout differs between \
+                     Humble and later); build with the matching feature"
+                );
+            }
+        }
         let domain = env::domain_id_from_env()?;
         let mut mapping = env::service_mapping_from_env()?;
         if let Some(ParameterValue::String(m)) = params.get("service_mapping") {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use sim_core::{EvalConfig, Genome};
-use vsr_render::{ArchiveOptions, ColourBy, RenderOptions, StrobeOptions};
+use vsr_render::{ArchiveOptions, CameraMode, ColourBy, RenderOptions, StrobeOptions};
 
 use super::error::{CliError, CliResult};
 use super::input;
@@ -19,6 +19,15 @@ pub enum Colour {
     Area,
     /// Control signal u ∈ [−1, 1].
     Control,
+}
+
+/// How the animation's camera follows the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CameraArg {
+    /// Stays put until the robot nears an edge, then jumps (small GIFs).
+    Page,
+    /// Keeps the robot in the middle of every frame.
+    Follow,
 }
 
 /// Arguments of `vsr render`.
@@ -58,8 +67,16 @@ pub struct RenderArgs {
     /// strobe's height follows from the run).
     #[arg(long)]
     pub height: Option<u32>,
+    /// How the animation's camera follows the robot.
+    #[arg(long, value_enum, default_value_t = CameraArg::Page)]
+    pub camera: CameraArg,
     /// Width of the world shown by the animation, in metres (the robot is 9 m wide).
-    #[arg(long, default_value_t = 30.0, value_name = "M", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
     pub view: f64,
     /// Seconds between two outlines of a strobe (default: 1 s, 2.5 s in the archive map).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
@@ -110,7 +127,9 @@ fn positive(name: &str, v: f64) -> CliResult<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(CliError::input(format!("{name} must be a positive number, got {v}")))
+        Err(CliError::input(format!(
+            "{name} must be a positive number, got {v}"
+        )))
     }
 }
 
@@ -154,7 +173,8 @@ pub fn run(args: &RenderArgs) -> CliResult {
             ..defaults
         };
         let mut w = create(&args.out)?;
-        let (pw, ph) = vsr_render::archive_png(&archive, &terrain, &opts, &mut w).map_err(render_err)?;
+        let (pw, ph) =
+            vsr_render::archive_png(&archive, &terrain, &opts, &mut w).map_err(render_err)?;
         w.flush()?;
         println!(
             "wrote {} ({pw}x{ph} px, {} elites, top {} re-simulated on {})",
@@ -181,6 +201,10 @@ pub fn run(args: &RenderArgs) -> CliResult {
             Colour::Control => ColourBy::Control,
         },
         view_width_m: args.view,
+        camera: match args.camera {
+            CameraArg::Page => CameraMode::Page,
+            CameraArg::Follow => CameraMode::Follow,
+        },
     };
     // check the options before simulating
     let opts = match format {
@@ -206,7 +230,13 @@ pub fn run(args: &RenderArgs) -> CliResult {
         (Format::Svg, Some(o)) => {
             let s = vsr_render::svg(&trace, &terrain, &o).map_err(render_err)?;
             w.write_all(s.as_bytes())?;
-            format!("{}x{} px, {} frames at {} fps", o.width, o.height, o.frame_count(&trace), o.fps)
+            format!(
+                "{}x{} px, {} frames at {} fps",
+                o.width,
+                o.height,
+                o.frame_count(&trace),
+                o.fps
+            )
         }
         _ => {
             let o = StrobeOptions {
@@ -214,7 +244,8 @@ pub fn run(args: &RenderArgs) -> CliResult {
                 every_s: args.every.unwrap_or(1.0),
                 title: None,
             };
-            let (pw, ph) = vsr_render::strobe_png(&trace, &terrain, &o, &mut w).map_err(render_err)?;
+            let (pw, ph) =
+                vsr_render::strobe_png(&trace, &terrain, &o, &mut w).map_err(render_err)?;
             format!("{pw}x{ph} px, an outline every {} s", o.every_s)
         }
     };
@@ -239,7 +270,10 @@ mod tests {
         assert_eq!(format_of(Path::new("a.svg")).ok(), Some(Format::Svg));
         assert_eq!(format_of(Path::new("x/a.png")).ok(), Some(Format::Png));
         for bad in ["a.jpg", "a", "gif"] {
-            assert!(matches!(format_of(Path::new(bad)), Err(CliError::Input(_))), "{bad}");
+            assert!(
+                matches!(format_of(Path::new(bad)), Err(CliError::Input(_))),
+                "{bad}"
+            );
         }
     }
 }

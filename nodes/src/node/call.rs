@@ -74,9 +74,9 @@ pub enum CallCommand {
     },
     /// Evaluate gaits on a sim node.
     Evaluate {
-        /// Sim node id (`/vsr/sim_<id>/evaluate`).
-        #[arg(long, default_value = "0")]
-        sim: String,
+        /// Sim node id (`/vsr/sim_<id>/evaluate`; default: the first one on the graph).
+        #[arg(long)]
+        sim: Option<String>,
         /// Terrain.
         #[arg(long)]
         terrain: String,
@@ -97,9 +97,9 @@ pub enum CallCommand {
     },
     /// Change what a sim node's live robot runs.
     RunGait {
-        /// Sim node id.
-        #[arg(long, default_value = "0")]
-        sim: String,
+        /// Sim node id (default: the first one on the graph).
+        #[arg(long)]
+        sim: Option<String>,
         /// Terrain (empty: keep).
         #[arg(long, default_value = "")]
         terrain: String,
@@ -135,7 +135,20 @@ pub fn parse_genes(s: &str) -> anyhow::Result<Vec<f64>> {
 /// Runs `vsr call` (`args` are the words after `call`).
 pub fn run_call(args: Vec<String>) -> anyhow::Result<()> {
     let (_, rest) = vsr_ros::RosArgs::parse(&args)?;
-    let parsed = CallArgs::try_parse_from(std::iter::once("vsr call".to_string()).chain(rest))?;
+    let parsed = match CallArgs::try_parse_from(std::iter::once("vsr call".to_string()).chain(rest))
+    {
+        Ok(p) => p,
+        Err(e)
+            if matches!(
+                e.kind(),
+                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion
+            ) =>
+        {
+            print!("{e}");
+            return Ok(());
+        }
+        Err(e) => return Err(e.into()),
+    };
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -163,6 +176,33 @@ fn report<T: Serialize>(
     }
 }
 
+/// `/vsr/sim_<id><suffix>`, or the first such service on the graph when no id is given.
+async fn sim_service(
+    rn: &RosNode,
+    id: Option<String>,
+    suffix: &str,
+    timeout: Duration,
+) -> anyhow::Result<String> {
+    if let Some(id) = id {
+        return Ok(format!("{}{id}{suffix}", names::SIM_PREFIX));
+    }
+    let deadline = tokio::time::Instant::now() + timeout;
+    loop {
+        let found = vsr_ros::graph::discovered_services(&rn.context, |n| {
+            vsr_ros::graph::matches_one_segment(n, names::SIM_PREFIX, suffix)
+        });
+        if let Some(first) = found.into_iter().next() {
+            return Ok(first);
+        }
+        anyhow::ensure!(
+            tokio::time::Instant::now() < deadline,
+            "no sim node ({}*{suffix}) found within {timeout:?}",
+            names::SIM_PREFIX
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
 async fn call_one<Req, Resp>(
     rn: &mut RosNode,
     service: &str,
@@ -174,9 +214,9 @@ where
     Req: Message + Clone + Serialize + 'static,
     Resp: Message + DeserializeOwned + 'static,
 {
-    let client = rn.client::<Req, Resp>(service, "vsr_msgs", srv_type)?;
     let _spin = rn.spawn_spinner()?;
-    vsr_ros::client::wait_for_service(&client, &rn.node, service, timeout).await?;
+    let client = rn.client::<Req, Resp>(service, "vsr_msgs", srv_type)?;
+    vsr_ros::client::wait_for_service(&client, &rn.node, &rn.context, service, timeout).await?;
     Ok(vsr_ros::client::call(&client, service, req, timeout).await?)
 }
 
@@ -255,7 +295,7 @@ async fn call_main(a: CallArgs, argv: Vec<String>) -> anyhow::Result<()> {
                     })
                 })
                 .collect::<anyhow::Result<Vec<_>>>()?;
-            let service = format!("{}{sim}{}", names::SIM_PREFIX, names::SIM_SUFFIX);
+            let service = sim_service(&rn, sim, names::SIM_SUFFIX, timeout).await?;
             let req = EvaluateRequest {
                 terrain,
                 duration,
@@ -322,7 +362,7 @@ async fn call_main(a: CallArgs, argv: Vec<String>) -> anyhow::Result<()> {
             genes,
             rate,
         } => {
-            let service = format!("/vsr/sim_{sim}/run_gait");
+            let service = sim_service(&rn, sim, "/run_gait", timeout).await?;
             let req = RunGaitRequest {
                 terrain,
                 gait: Gait {

@@ -163,6 +163,11 @@ impl SimPool {
         }
     }
 
+    /// The DDS context.
+    pub fn context(&self) -> &ros2_client::Context {
+        &self.context
+    }
+
     /// Sim node evaluate services currently on the graph.
     pub fn discovered(&self) -> Vec<String> {
         graph::discovered_services(&self.context, |n| {
@@ -191,10 +196,15 @@ impl SimPool {
             );
             match c {
                 Ok(c) => {
-                    let ready =
-                        tokio::time::timeout(Duration::from_secs(10), c.wait_for_service(&node))
-                            .await
-                            .is_ok();
+                    let ready = vsr_ros::client::wait_for_service(
+                        &c,
+                        &node,
+                        &self.context,
+                        name,
+                        Duration::from_secs(10),
+                    )
+                    .await
+                    .is_ok();
                     if ready {
                         tracing::info!("sim node {name} joined the pool");
                         clients.insert(name.clone(), Arc::new(c));
@@ -344,10 +354,11 @@ pub fn take_option(argv: &mut Vec<String>, flag: &str) -> Option<String> {
     None
 }
 
-/// Waits for a service client's server (bounded), logging while waiting.
+/// Waits for a service client's server (bounded), logging when it does not come.
 pub async fn wait_service<Req, Resp>(
     client: &Client<Req, Resp>,
     node: &Mutex<Node>,
+    context: &ros2_client::Context,
     name: &str,
     timeout: Duration,
 ) -> bool
@@ -356,13 +367,13 @@ where
     Resp: Message + 'static,
 {
     let node = node.lock().await;
-    tokio::time::timeout(timeout, client.wait_for_service(&node))
-        .await
-        .is_ok()
-        || {
-            tracing::warn!("{name}: no server within {timeout:?}");
+    match vsr_ros::client::wait_for_service(client, &node, context, name, timeout).await {
+        Ok(()) => true,
+        Err(e) => {
+            tracing::warn!("{e}");
             false
         }
+    }
 }
 
 #[cfg(test)]

@@ -350,6 +350,7 @@ impl Worker {
         if !wait_service(
             &self.store,
             &self.node,
+            self.pool.context(),
             names::STORE_ARCHIVE,
             self.store_timeout,
         )

@@ -73,6 +73,7 @@ fn summary_of(a: &StoredArchive) -> vsr_msgs::ArchiveSummary {
 pub struct Bootstrap {
     client: Client<OptimiseRequest, OptimiseResponse>,
     node: Arc<Mutex<Node>>,
+    context: ros2_client::Context,
     budget: u32,
     timeout: Duration,
     lock: Mutex<()>,
@@ -89,6 +90,7 @@ impl Bootstrap {
         let ready = wait_service(
             &self.client,
             &self.node,
+            &self.context,
             names::OPTIMISE,
             Duration::from_secs(10),
         )
@@ -416,6 +418,7 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     let boot = (boot_budget > 0).then(|| Bootstrap {
         client: optimise_client,
         node: Arc::clone(&node),
+        context: context.clone(),
         budget: u32::try_from(boot_budget).unwrap_or(engine::MAX_BUDGET),
         timeout: Duration::from_secs_f64(boot_timeout),
         lock: Mutex::new(()),
@@ -442,7 +445,14 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
                 let b = Arc::clone(&b);
                 async move {
                     let r = get_gait(&st, &p, b.as_ref().as_ref(), &req.terrain).await;
-                    log_result(&lg, "get_gait", &req.terrain, r.ok, &r.message);
+                    log_result(
+                        &lg,
+                        "get_gait",
+                        &req.terrain,
+                        r.ok,
+                        r.source == "transfer",
+                        &r.message,
+                    );
                     r
                 }
             },
@@ -474,7 +484,7 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
                 let (st, lg) = (Arc::clone(&st), Arc::clone(&lg));
                 async move {
                     let r = get_archive(&st, &req.id).await;
-                    log_result(&lg, "get_archive", &req.id, r.ok, &r.message);
+                    log_result(&lg, "get_archive", &req.id, r.ok, false, &r.message);
                     r
                 }
             },
@@ -493,7 +503,7 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
                 async move {
                     let id = req.id.clone();
                     let r = store_archive(&st, req).await;
-                    log_result(&lg, "store_archive", &id, r.ok, &r.message);
+                    log_result(&lg, "store_archive", &id, r.ok, true, &r.message);
                     r
                 }
             },
@@ -547,9 +557,12 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn log_result(lg: &RosLogger, what: &str, arg: &str, ok: bool, msg: &str) {
-    if ok {
+/// Rejections at warn; successes at info when `notable` (transfers, stores), else at debug.
+fn log_result(lg: &RosLogger, what: &str, arg: &str, ok: bool, notable: bool, msg: &str) {
+    if ok && notable {
         lg.info(format!("{what}({arg}): {msg}"));
+    } else if ok {
+        lg.debug(format!("{what}({arg}): {msg}"));
     } else {
         lg.warn(format!("{what}({arg}) rejected: {msg}"));
     }

@@ -1,5 +1,16 @@
 //! Rigid bodies and the corner squares (fixtures) they carry.
 
+/// Solver velocity state of up to 256 bodies: (vx, vy, ω, unused) each. The velocity iterations run
+/// on this fixed-size array indexed by `u8`, so the hot loops need no bounds checks and index by a
+/// shift (32-byte rows); shapes are limited to 64 voxels, i.e. at most 131 bodies with the ground.
+pub type Vels = [[f64; 4]; 256];
+
+/// Index into [`Vels`] (the body index truncated to `u8`; body counts are checked ≤ 256).
+#[inline(always)]
+pub fn vi(i: usize) -> usize {
+    i as u8 as usize
+}
+
 /// Rotates `v` by the rotation `r` = (cos θ, sin θ).
 #[inline(always)]
 pub fn rot(r: [f64; 2], v: [f64; 2]) -> [f64; 2] {
@@ -21,7 +32,10 @@ pub fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// A rigid body: one corner square, or several squares merged because 2D-VSR-Sim welds them rigidly
 /// (a dyn4j `WeldJoint` of frequency 0 between adjacent voxels' corner squares, `Robot.assemble`).
 /// Merging is exact for a rigid weld and removes the weld constraints.
+///
+/// Aligned to 128 bytes so that indexing a body is a shift, not a multiplication (hot solver loop).
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(align(128))]
 pub struct Body {
     /// Centre of mass, world, m.
     pub pos: [f64; 2],

@@ -6,7 +6,7 @@
 //! correction along the fixed contact normal with unit-mass weighting, slop, Baumgarte factor, a
 //! maximum correction and an accumulated non-negative position impulse.
 
-use super::body::{cross, Body};
+use super::body::{cross, vi, Body, Vels};
 
 /// One point of a contact manifold.
 #[derive(Clone, Copy, Debug, Default)]
@@ -130,12 +130,13 @@ impl ContactConstraint {
 
     /// One velocity iteration: friction of every point, then the normal impulses.
     #[inline]
-    pub fn solve(&mut self, bodies: &mut [Body]) {
+    pub fn solve(&mut self, vels: &mut Vels) {
         let n = self.normal;
         let t = [n[1], -n[0]];
         let [ima, iia, imb, iib] = self.inv;
-        let (mut va, mut wa) = (bodies[self.a].vel, bodies[self.a].omega);
-        let (mut vb, mut wb) = (bodies[self.b].vel, bodies[self.b].omega);
+        let (ia, ib) = (vi(self.a), vi(self.b));
+        let (mut va, mut wa) = ([vels[ia][0], vels[ia][1]], vels[ia][2]);
+        let (mut vb, mut wb) = ([vels[ib][0], vels[ib][1]], vels[ib][2]);
         macro_rules! push {
             ($l:expr, $d:expr, $ca:expr, $cb:expr) => {{
                 let l = $l;
@@ -198,12 +199,8 @@ impl ContactConstraint {
                 p2.jn = x[1];
             }
         }
-        let ba = &mut bodies[self.a];
-        ba.vel = va;
-        ba.omega = wa;
-        let bb = &mut bodies[self.b];
-        bb.vel = vb;
-        bb.omega = wb;
+        vels[ia] = [va[0], va[1], wa, 0.0];
+        vels[ib] = [vb[0], vb[1], wb, 0.0];
     }
 
     /// One position iteration (dyn4j `SequentialImpulses.solvePositionContraints`): the separation

@@ -1,7 +1,7 @@
 //! Joints: soft distance springs (dyn4j 3.3.0 `DistanceJoint` with frequency and damping ratio) and
 //! rope minimum-distance constraints (dyn4j `RopeJoint` with only the lower limit enabled).
 
-use super::body::{cross, rot, Body};
+use super::body::{cross, rot, vi, Body, Vels};
 
 /// Applies impulse `j` (world) at offsets `ra` (on `a`, +) and `rb` (on `b`, −).
 #[inline(always)]
@@ -21,17 +21,6 @@ pub(crate) fn apply_pair(
     bb.vel[0] -= bb.inv_mass * j[0];
     bb.vel[1] -= bb.inv_mass * j[1];
     bb.omega -= bb.inv_inertia * cross(rb, j);
-}
-
-/// Relative velocity of the anchor on `a` with respect to the anchor on `b`.
-#[inline(always)]
-pub(crate) fn rel_vel(bodies: &[Body], a: usize, b: usize, ra: [f64; 2], rb: [f64; 2]) -> [f64; 2] {
-    let ba = &bodies[a];
-    let bb = &bodies[b];
-    [
-        ba.vel[0] - ba.omega * ra[1] - (bb.vel[0] - bb.omega * rb[1]),
-        ba.vel[1] + ba.omega * ra[0] - (bb.vel[1] + bb.omega * rb[0]),
-    ]
 }
 
 /// A soft distance spring between two corner-square anchors.
@@ -166,19 +155,26 @@ impl Spring {
 
     /// One velocity iteration: J·v = n·(v_a − v_b) + ω_a·(r_a × n) − ω_b·(r_b × n).
     #[inline(always)]
-    pub fn solve(&mut self, bodies: &mut [Body]) {
+    pub fn solve(&mut self, vels: &mut Vels) {
         let n = self.n;
-        let (va, wa) = (bodies[self.a].vel, bodies[self.a].omega);
-        let (vb, wb) = (bodies[self.b].vel, bodies[self.b].omega);
-        let jv = n[0] * (va[0] - vb[0]) + n[1] * (va[1] - vb[1]) + wa * self.cra - wb * self.crb;
+        let (ia, ib) = (vi(self.a), vi(self.b));
+        let [vax, vay, wa, _] = vels[ia];
+        let [vbx, vby, wb, _] = vels[ib];
+        let jv = n[0] * (vax - vbx) + n[1] * (vay - vby) + wa * self.cra - wb * self.crb;
         let l = -self.mass * (jv + self.bias + self.gamma * self.impulse);
         self.impulse += l;
-        let ba = &mut bodies[self.a];
-        ba.vel = [va[0] + self.da[0] * l, va[1] + self.da[1] * l];
-        ba.omega = wa + self.da[2] * l;
-        let bb = &mut bodies[self.b];
-        bb.vel = [vb[0] - self.db[0] * l, vb[1] - self.db[1] * l];
-        bb.omega = wb - self.db[2] * l;
+        vels[ia] = [
+            vax + self.da[0] * l,
+            vay + self.da[1] * l,
+            wa + self.da[2] * l,
+            0.0,
+        ];
+        vels[ib] = [
+            vbx - self.db[0] * l,
+            vby - self.db[1] * l,
+            wb - self.db[2] * l,
+            0.0,
+        ];
     }
 }
 
@@ -204,6 +200,7 @@ pub struct Rope {
     ra: [f64; 2],
     rb: [f64; 2],
     mass: f64,
+    inv: [f64; 4],
 }
 
 impl Rope {
@@ -255,6 +252,8 @@ impl Rope {
         self.ra = ra;
         self.rb = rb;
         self.mass = mass;
+        let (ba, bb) = (&bodies[self.a], &bodies[self.b]);
+        self.inv = [ba.inv_mass, ba.inv_inertia, bb.inv_mass, bb.inv_inertia];
         if warm {
             apply_pair(
                 bodies,
@@ -271,24 +270,37 @@ impl Rope {
 
     /// One velocity iteration.
     #[inline]
-    pub fn solve(&mut self, bodies: &mut [Body]) {
+    pub fn solve(&mut self, vels: &mut Vels) {
         if !self.active {
             return;
         }
-        let dv = rel_vel(bodies, self.a, self.b, self.ra, self.rb);
+        let (ia, ib) = (vi(self.a), vi(self.b));
+        let (ra, rb) = (self.ra, self.rb);
+        let [vax, vay, wa, _] = vels[ia];
+        let [vbx, vby, wb, _] = vels[ib];
+        let dv = [
+            vax - wa * ra[1] - (vbx - wb * rb[1]),
+            vay + wa * ra[0] - (vby + wb * rb[0]),
+        ];
         let jv = self.n[0] * dv[0] + self.n[1] * dv[1];
         let l = -self.mass * jv;
         let old = self.impulse;
         self.impulse = (old + l).max(0.0);
         let l = self.impulse - old;
-        apply_pair(
-            bodies,
-            self.a,
-            self.b,
-            self.ra,
-            self.rb,
-            [self.n[0] * l, self.n[1] * l],
-        );
+        let j = [self.n[0] * l, self.n[1] * l];
+        let (ima, iia, imb, iib) = (self.inv[0], self.inv[1], self.inv[2], self.inv[3]);
+        vels[ia] = [
+            vax + ima * j[0],
+            vay + ima * j[1],
+            wa + iia * cross(ra, j),
+            0.0,
+        ];
+        vels[ib] = [
+            vbx - imb * j[0],
+            vby - imb * j[1],
+            wb - iib * cross(rb, j),
+            0.0,
+        ];
     }
 
     /// One position iteration: pushes the anchors apart by the Baumgarte-free correction

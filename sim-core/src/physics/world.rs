@@ -21,7 +21,7 @@ use crate::preset::Preset;
 use crate::robot::Shape;
 use crate::terrain::Terrain;
 
-use super::body::{rot, Body, Corner, Square};
+use super::body::{rot, Body, Corner, Square, Vels};
 use super::collide::{collide, Poly4};
 use super::contact::{ContactConstraint, ContactPoint};
 use super::joint::{Rope, Spring};
@@ -58,6 +58,7 @@ pub struct World {
     nv: usize,
     /// Ropes, 4 per voxel (empty when the preset disables them).
     pub ropes: Vec<Rope>,
+    vels: Box<Vels>,
     /// Contact manifolds of the current step, in increasing key order.
     pub contacts: Vec<ContactConstraint>,
     prev: Vec<(u64, f64, f64)>,
@@ -199,6 +200,12 @@ impl World {
             });
         }
         let ground = bodies.len();
+        if ground + 1 > 256 {
+            return Err(SimError::InvalidConfig(format!(
+                "{} bodies: at most 256 supported",
+                ground + 1
+            )));
+        }
         bodies.push(Body {
             rot: [1.0, 0.0],
             ..Default::default()
@@ -291,6 +298,7 @@ impl World {
             springs,
             nv,
             ropes,
+            vels: Box::new([[0.0; 4]; 256]),
             contacts: Vec::with_capacity(1024),
             prev: Vec::with_capacity(1024),
             pairs,
@@ -607,22 +615,30 @@ impl World {
         for r in &mut self.ropes {
             r.init(bodies, self.warm);
         }
+        let vels = &mut *self.vels;
+        for (v, b) in vels.iter_mut().zip(bodies.iter()) {
+            *v = [b.vel[0], b.vel[1], b.omega, 0.0];
+        }
         for it in 0..self.vel_iters {
             if it % 2 == 0 {
                 for s in self.springs.iter_mut() {
-                    s.solve(bodies);
+                    s.solve(vels);
                 }
             } else {
                 for s in self.springs.iter_mut().rev() {
-                    s.solve(bodies);
+                    s.solve(vels);
                 }
             }
             for r in &mut self.ropes {
-                r.solve(bodies);
+                r.solve(vels);
             }
             for c in &mut self.contacts {
-                c.solve(bodies);
+                c.solve(vels);
             }
+        }
+        for (v, b) in vels.iter().zip(bodies.iter_mut()) {
+            b.vel = [v[0], v[1]];
+            b.omega = v[2];
         }
         // integrate positions (dyn4j caps translation and rotation per step)
         for b in &mut bodies[..self.ground] {

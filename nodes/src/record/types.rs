@@ -1,0 +1,239 @@
+//! What the recorder knows about the suite: its topics with the QoS their publishers use, the
+//! `vsr_msgs` types by DDS name, and the services (for event channels and request replay).
+
+use std::marker::PhantomData;
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::Context as _;
+use ros2_client::{Client, QosProfile};
+use vsr_bag::{BagMessage, BagWriter, ChannelId};
+use vsr_msgs::{RosInterface, RosService, ServiceEvent};
+use vsr_ros::{qos, RosNode};
+
+/// A topic of the suite and the QoS its publishers offer (`nodes/src/node/*`).
+#[derive(Clone, Debug)]
+pub struct KnownTopic {
+    /// ROS name.
+    pub topic: &'static str,
+    /// ROS type, `pkg/msg/Type`.
+    pub ros_type: &'static str,
+    /// The publishers' QoS.
+    pub qos: QosProfile,
+}
+
+/// Every topic the suite's nodes publish.
+pub fn known_topics() -> Vec<KnownTopic> {
+    let t = |topic, ros_type, qos| KnownTopic {
+        topic,
+        ros_type,
+        qos,
+    };
+    vec![
+        t(
+            "/vsr/robot_state",
+            vsr_msgs::RobotState::TYPE,
+            qos::ros_default(),
+        ),
+        t(
+            "/vsr/markers",
+            vsr_msgs::visualization_msgs::MarkerArray::TYPE,
+            qos::ros_default(),
+        ),
+        t(
+            "/clock",
+            vsr_msgs::rosgraph_msgs::Clock::TYPE,
+            qos::clock(),
+        ),
+        t("/vsr/gait", vsr_msgs::Gait::TYPE, qos::latched()),
+        t(
+            "/vsr/terrain",
+            vsr_msgs::TerrainReport::TYPE,
+            qos::ros_default(),
+        ),
+        t(
+            "/vsr/optimisation_progress",
+            vsr_msgs::OptimisationProgress::TYPE,
+            qos::ros_default(),
+        ),
+    ]
+}
+
+/// The ROS type (`pkg/msg/Type`) of a DDS type name, if `vsr_msgs` has its definition.
+pub fn ros_type_of_dds(dds: &str) -> Option<String> {
+    vsr_msgs::all_types()
+        .into_iter()
+        .find(|t| vsr_msgs::dds_type_name(t) == dds && vsr_msgs::definition_of(t).is_ok())
+}
+
+/// A service type of the suite, type-erased.
+pub trait ServiceKind: Send + Sync {
+    /// `pkg/srv/Srv`.
+    fn ros_type(&self) -> &'static str;
+    /// Adds the `<service>/_service_event` channel to a bag.
+    fn add_channel(&self, writer: &BagWriter, service: &str) -> vsr_bag::Result<ChannelId>;
+    /// A client that replays recorded requests of `service` to the live server.
+    fn replayer(&self, node: &mut RosNode, service: &str) -> anyhow::Result<Arc<dyn Replayer>>;
+}
+
+/// Sends recorded requests of one service.
+pub trait Replayer: Send + Sync {
+    /// Decodes the request of a recorded request event and sends it; the response is awaited
+    /// in a task (at most `timeout`); returns that task, which yields whether a reply came.
+    fn send(&self, event: &BagMessage, timeout: Duration)
+        -> anyhow::Result<tokio::task::JoinHandle<bool>>;
+    /// Waits until the server is there (at most `timeout`).
+    fn wait(
+        &self,
+        node: &RosNode,
+        timeout: Duration,
+    ) -> std::pin::Pin<Box<dyn std::future::Future<Output = bool> + Send + '_>>;
+}
+
+struct Kind<S>(PhantomData<fn() -> S>);
+
+struct ServiceReplayer<S: RosService> {
+    client: Arc<Client<S::Request, S::Response>>,
+    service: String,
+}
+
+fn split(ros_type: &str) -> (&str, &str) {
+    let mut it = ros_type.split('/');
+    let pkg = it.next().unwrap_or_default();
+    let name = it.last().unwrap_or_default();
+    (pkg, name)
+}
+
+impl<S> ServiceKind for Kind<S>
+where
+    S: RosService,
+    S::Request: Send + Sync,
+    S::Response: Send + Sync,
+{
+    fn ros_type(&self) -> &'static str {
+        S::TYPE
+    }
+
+    fn add_channel(&self, writer: &BagWriter, service: &str) -> vsr_bag::Result<ChannelId> {
+        writer.add_service::<S>(service).map(|c| c.channel())
+    }
+
+    fn replayer(&self, node: &mut RosNode, service: &str) -> anyhow::Result<Arc<dyn Replayer>> {
+        let (pkg, name) = split(S::TYPE);
+        let client = node
+            .client::<S::Request, S::Response>(service, pkg, name)
+            .with_context(|| format!("client for {service}"))?;
+        Ok(Arc::new(ServiceReplayer::<S> {
+            client: Arc::new(client),
+            service: service.to_string(),
+        }))
+    }
+}
+
+impl<S> Replayer for ServiceReplayer<S>
+where
+    S: RosService,
+    S::Request: Send + Sync,
+    S::Response: Send + Sync,
+{
+    fn send(
+        &self,
+        event: &BagMessage,
+        timeout: Duration,
+    ) -> anyhow::Result<tokio::task::JoinHandle<bool>> {
+        let ev: ServiceEvent<S::Request, S::Response> = event
+            .decode()
+            .with_context(|| format!("{}: undecodable service event", event.channel.topic))?;
+        let req = ev
+            .request
+            .into_iter()
+            .next()
+            .with_context(|| format!("{}: request event without request", event.channel.topic))?;
+        let client = Arc::clone(&self.client);
+        let service = self.service.clone();
+        Ok(tokio::spawn(async move {
+            match vsr_ros::client::call(&client, &service, req, timeout).await {
+                Ok(_) => true,
+                Err(e) => {
+                    tracing::warn!("replayed request: {e}");
+                    false
+                }
+            }
+        }))
+    }
+
+    fn wait(
+        &self,
+        node: &RosNode,
+        timeout: Duration,
+    ) -> std::pin::Pin<Box<dyn std::future::Future<Output = bool> + Send + '_>> {
+        let ctx = node.context.clone();
+        let service = self.service.clone();
+        Box::pin(async move {
+            let t0 = std::time::Instant::now();
+            while t0.elapsed() < timeout {
+                if vsr_ros::graph::service_server_present(&ctx, &service) {
+                    tokio::time::sleep(Duration::from_millis(500)).await;
+                    return true;
+                }
+                tokio::time::sleep(Duration::from_millis(50)).await;
+            }
+            false
+        })
+    }
+}
+
+fn kind<S>() -> Box<dyn ServiceKind>
+where
+    S: RosService,
+    S::Request: Send + Sync,
+    S::Response: Send + Sync,
+{
+    Box::new(Kind::<S>(PhantomData))
+}
+
+/// Every service type of the suite that `vsr_msgs` defines.
+pub fn service_kinds() -> Vec<Box<dyn ServiceKind>> {
+    vec![
+        kind::<vsr_msgs::Evaluate>(),
+        kind::<vsr_msgs::Optimise>(),
+        kind::<vsr_msgs::GetGait>(),
+        kind::<vsr_msgs::ListArchives>(),
+        kind::<vsr_msgs::GetArchive>(),
+        kind::<vsr_msgs::RunGait>(),
+    ]
+}
+
+/// The service kind whose events have DDS type `dds` (`pkg::srv::dds_::Srv_Event_`) or ROS
+/// type `ros` (`pkg/srv/Srv_Event`).
+pub fn service_kind_of(name: &str) -> Option<Box<dyn ServiceKind>> {
+    service_kinds().into_iter().find(|k| {
+        let ev = format!("{}_Event", k.ros_type());
+        name == ev || name == vsr_msgs::dds_type_name(&ev)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lookups() {
+        assert_eq!(
+            ros_type_of_dds("vsr_msgs::msg::dds_::RobotState_").as_deref(),
+            Some("vsr_msgs/msg/RobotState")
+        );
+        assert_eq!(
+            ros_type_of_dds("rosgraph_msgs::msg::dds_::Clock_").as_deref(),
+            Some("rosgraph_msgs/msg/Clock")
+        );
+        assert!(ros_type_of_dds("rcl_interfaces::msg::dds_::Log_").is_none());
+        let k = service_kind_of("vsr_msgs::srv::dds_::Evaluate_Event_").expect("evaluate");
+        assert_eq!(k.ros_type(), "vsr_msgs/srv/Evaluate");
+        assert!(service_kind_of("vsr_msgs/srv/GetGait_Event").is_some());
+        assert!(service_kind_of("vsr_msgs::srv::dds_::Evaluate_Request_").is_none());
+        for t in known_topics() {
+            assert!(vsr_msgs::definition_of(t.ros_type).is_ok(), "{}", t.ros_type);
+        }
+    }
+}

@@ -1,0 +1,513 @@
+// fastdds_peer: a ROS 2 peer on plain Fast DDS 2.x (Debian's libfastrtps), behaving on the wire as
+// rmw_fastrtps_cpp does, used by nodes/tests/fastdds.rs against the vsr nodes.
+//
+// What "as rmw_fastrtps_cpp does" means here:
+//  * names: topic "rt" + ROS name; service request topic "rq" + name + "Request", reply topic
+//    "rr" + name + "Reply"; type names "pkg::msg::dds_::T_" / "pkg::srv::dds_::S_Request_" (from
+//    vsr.idl through fastddsgen);
+//  * Enhanced service mapping: no header in the payload. A client's request carries, as the
+//    related sample identity (inline QoS), the GUID of its reply reader; the request's own sample
+//    identity (writer GUID + sequence number) identifies it. A server answers with the related
+//    sample identity set to the request's identity (with the writer GUID replaced by the client's
+//    reply-reader GUID when the request named one), and a client takes the reply whose related
+//    sample identity carries the sequence number of its request;
+//  * ROS default QoS: reliable, volatile, keep-last 10, XCDR1 (plain CDR_LE, which RustDDS needs).
+//
+// Every wait is bounded. Each check prints "PASS name: ..." or "FAIL name: ..."; the exit status
+// is 0 only if every check passed (and there was at least one).
+//
+// Usage: fastdds_peer EPISODE_S   (domain from ROS_DOMAIN_ID)
+
+#include "vsrPubSubTypes.h"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastrtps/rtps/common/WriteParams.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::rtps::GUID_t;
+using eprosima::fastrtps::rtps::SampleIdentity;
+using eprosima::fastrtps::rtps::WriteParams;
+using Clock = std::chrono::steady_clock;
+namespace vm = vsr_msgs::msg::dds_;
+namespace vs = vsr_msgs::srv::dds_;
+namespace rs = rcl_interfaces::srv::dds_;
+
+static int g_pass = 0, g_fail = 0;
+
+static bool check(const std::string& name, bool ok, const std::string& detail)
+{
+    (ok ? g_pass : g_fail)++;
+    std::printf("%s %s: %s\n", ok ? "PASS" : "FAIL", name.c_str(), detail.c_str());
+    std::fflush(stdout);
+    return ok;
+}
+
+static void info(const std::string& msg)
+{
+    std::printf("INFO %s\n", msg.c_str());
+    std::fflush(stdout);
+}
+
+static std::string num(double v)
+{
+    char b[64];
+    std::snprintf(b, sizeof b, "%.9g", v);
+    return b;
+}
+
+static bool deadline_passed(Clock::time_point end) { return Clock::now() >= end; }
+
+// ROS 2 default QoS (rmw_qos_profile_default / services_default): reliable, volatile, keep-last 10.
+// XCDR1 is set explicitly: RustDDS accepts only the plain CDR encapsulations.
+static DataWriterQos writer_qos()
+{
+    DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+    q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+    q.durability().kind = VOLATILE_DURABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 10;
+    q.representation().m_value.clear();
+    q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
+    return q;
+}
+
+static DataReaderQos reader_qos()
+{
+    DataReaderQos q = DATAREADER_QOS_DEFAULT;
+    q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+    q.durability().kind = VOLATILE_DURABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 10;
+    q.type_consistency().representation.m_value.clear();
+    q.type_consistency().representation.m_value.push_back(XCDR_DATA_REPRESENTATION);
+    return q;
+}
+
+// One participant with a publisher and a subscriber; topics and types are created on demand.
+struct Participant
+{
+    DomainParticipant* dp = nullptr;
+    Publisher* pub = nullptr;
+    Subscriber* sub = nullptr;
+    std::map<std::string, Topic*> topics;
+
+    Participant(int domain, const std::string& name)
+    {
+        DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
+        q.name(name);
+        dp = DomainParticipantFactory::get_instance()->create_participant(domain, q);
+        if (!dp) {
+            std::fprintf(stderr, "cannot create a participant on domain %d\n", domain);
+            std::exit(2);
+        }
+        pub = dp->create_publisher(PUBLISHER_QOS_DEFAULT);
+        sub = dp->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+    }
+
+    // `type_name` overrides the type's own name (to send a look-alike type on the wire).
+    // A TypeSupport owns its TopicDataType (a shared pointer): pass the same TypeSupport object
+    // for every topic of one type, never a second one around the same raw pointer.
+    Topic* topic(const std::string& dds_name, TypeSupport ts, const std::string& type_name = "")
+    {
+        auto it = topics.find(dds_name);
+        if (it != topics.end()) return it->second;
+        std::string tn = type_name.empty() ? ts.get_type_name() : type_name;
+        dp->register_type(ts, tn);  // PRECONDITION_NOT_MET when already registered: fine
+        Topic* t = dp->create_topic(dds_name, tn, TOPIC_QOS_DEFAULT);
+        if (!t) {
+            std::fprintf(stderr, "cannot create topic %s\n", dds_name.c_str());
+            std::exit(2);
+        }
+        topics[dds_name] = t;
+        return t;
+    }
+};
+
+static bool wait_writer_matched(DataWriter* w, double secs)
+{
+    auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secs));
+    PublicationMatchedStatus st;
+    while (!deadline_passed(end)) {
+        w->get_publication_matched_status(st);
+        if (st.current_count > 0) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+}
+
+static bool wait_reader_matched(DataReader* r, double secs)
+{
+    auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secs));
+    SubscriptionMatchedStatus st;
+    while (!deadline_passed(end)) {
+        r->get_subscription_matched_status(st);
+        if (st.current_count > 0) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+}
+
+// A ROS 2 service client with the Enhanced mapping, as rmw_fastrtps_cpp's.
+template <class ReqT, class RepT>
+struct Client
+{
+    std::string service;
+    DataWriter* writer;
+    DataReader* reader;
+
+    Client(Participant& p, const std::string& name, TypeSupport req_type, TypeSupport rep_type)
+        : service(name)
+    {
+        writer = p.pub->create_datawriter(p.topic("rq" + name + "Request", req_type), writer_qos());
+        reader = p.sub->create_datareader(p.topic("rr" + name + "Reply", rep_type), reader_qos());
+    }
+
+    // Both directions matched. The extra grace period covers the usual ROS 2 race: our side
+    // sees the match before the server's reply writer has matched our reply reader, and a reply
+    // sent before that goes to nobody.
+    bool wait_for_service(double secs)
+    {
+        bool ok = wait_writer_matched(writer, secs) && wait_reader_matched(reader, secs);
+        if (ok) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        if (!ok) info(service + ": no server matched within " + num(secs) + " s");
+        return ok;
+    }
+
+    // Sends one request; true and `out` filled when its reply came within `secs`.
+    bool call(ReqT& req, RepT& out, double secs)
+    {
+        WriteParams wp;
+        // rmw_fastrtps_cpp: the related sample identity of a request names the client's reply
+        // reader, so that the server can address the reply to it.
+        wp.related_sample_identity().writer_guid() = reader->guid();
+        if (!writer->write(&req, wp)) {
+            info(service + ": write failed");
+            return false;
+        }
+        // Fast DDS filled in the identity it gave the request (our writer GUID + sequence number).
+        const SampleIdentity sent = wp.sample_identity();
+        auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secs));
+        while (!deadline_passed(end)) {
+            reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000));
+            RepT rep;
+            SampleInfo si;
+            while (reader->take_next_sample(&rep, &si) == ReturnCode_t::RETCODE_OK) {
+                if (!si.valid_data) continue;
+                const SampleIdentity& rel = si.related_sample_identity;
+                // rmw_fastrtps_cpp accepts a reply addressed to either our reader or our writer.
+                bool ours = (rel.writer_guid() == reader->guid() || rel.writer_guid() == sent.writer_guid()) &&
+                        rel.sequence_number() == sent.sequence_number();
+                if (ours) {
+                    out = rep;
+                    return true;
+                }
+                info(service + ": ignored a reply for another request");
+            }
+        }
+        return false;
+    }
+};
+
+// The peer's own GetGait server (Enhanced mapping, as rmw_fastrtps_cpp's), in its own thread.
+struct GetGaitServer
+{
+    std::string service;
+    DataReader* reader;
+    DataWriter* writer;
+    std::atomic<int> answered{0};
+    std::atomic<bool> stop{false};
+    std::thread th;
+
+    GetGaitServer(Participant& p, const std::string& name, TypeSupport req_type, TypeSupport rep_type)
+        : service(name)
+    {
+        reader = p.sub->create_datareader(p.topic("rq" + name + "Request", req_type), reader_qos());
+        writer = p.pub->create_datawriter(p.topic("rr" + name + "Reply", rep_type), writer_qos());
+        th = std::thread([this] { run(); });
+    }
+
+    void run()
+    {
+        while (!stop) {
+            reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000));
+            vs::GetGait_Request_ req;
+            SampleInfo si;
+            while (reader->take_next_sample(&req, &si) == ReturnCode_t::RETCODE_OK) {
+                if (!si.valid_data) continue;
+                // The request's identity; when the client named its reply reader (rmw_fastrtps
+                // clients do, ros2-client's do not), the reply goes to that GUID.
+                SampleIdentity id = si.sample_identity;
+                if (si.related_sample_identity.writer_guid() != GUID_t::unknown()) {
+                    id.writer_guid() = si.related_sample_identity.writer_guid();
+                }
+                vs::GetGait_Response_ rep;
+                rep.ok(true);
+                rep.message("served by the Fast DDS peer");
+                rep.source("fastdds");
+                rep.archive_id("fastdds-" + req.terrain());
+                rep.elite().fitness(4.25);
+                rep.elite().cell(7);
+                rep.elite().gait().genes({0.1, 0.2, 0.3, 0.4, 0.5});
+                WriteParams wp;
+                wp.related_sample_identity(id);
+                if (writer->write(&rep, wp)) {
+                    answered++;
+                    info("served " + service + " terrain=" + req.terrain());
+                }
+            }
+        }
+    }
+
+    ~GetGaitServer()
+    {
+        stop = true;
+        th.join();
+    }
+};
+
+static bool near(double a, double b) { return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b)); }
+
+int main(int argc, char** argv)
+{
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: fastdds_peer EPISODE_S\n");
+        return 2;
+    }
+    const double episode = std::atof(argv[1]);
+    const char* dom = std::getenv("ROS_DOMAIN_ID");
+    const int domain = dom && *dom ? std::atoi(dom) : 0;
+    Participant p(domain, "fastdds_peer");
+
+    // Type supports (one instance each; the participant keeps them registered).
+    TypeSupport t_state(new vm::RobotState_PubSubType());
+    TypeSupport t_ggq(new vs::GetGait_Request_PubSubType());
+    TypeSupport t_ggp(new vs::GetGait_Response_PubSubType());
+    TypeSupport t_opq(new vs::Optimise_Request_PubSubType());
+    TypeSupport t_opp(new vs::Optimise_Response_PubSubType());
+    TypeSupport t_evq(new vs::Evaluate_Request_PubSubType());
+    TypeSupport t_evp(new vs::Evaluate_Response_PubSubType());
+    TypeSupport t_gpq(new rs::GetParameters_Request_PubSubType());
+    TypeSupport t_gpp(new rs::GetParameters_Response_PubSubType());
+    TypeSupport t_lpq(new rs::ListParameters_Request_PubSubType());
+    TypeSupport t_lpp(new rs::ListParameters_Response_PubSubType());
+
+    // Our own server first, so that the Rust client (started by the runner) can find it early.
+    GetGaitServer server(p, "/fastdds_peer/get_gait", t_ggq, t_ggp);
+
+    // -- topic: the live robot of sim_1 on /vsr/robot_state.
+    {
+        DataReader* r = p.sub->create_datareader(p.topic("rt/vsr/robot_state", t_state), reader_qos());
+        bool matched = wait_reader_matched(r, 30);
+        std::vector<vm::RobotState_> got;
+        auto end = Clock::now() + std::chrono::seconds(20);
+        while (matched && got.size() < 3 && !deadline_passed(end)) {
+            r->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000));
+            vm::RobotState_ s;
+            SampleInfo si;
+            while (r->take_next_sample(&s, &si) == ReturnCode_t::RETCODE_OK) {
+                if (si.valid_data) got.push_back(s);
+            }
+        }
+        // sim_time restarts with every episode; the header stamp (accumulated sim time) grows.
+        auto stamp = [](const vm::RobotState_& m) {
+            return m.header().stamp().sec() + 1e-9 * m.header().stamp().nanosec();
+        };
+        bool ok = got.size() >= 3 && !got.back().voxels().empty() && !got.back().terrain().empty() &&
+                !got.back().header().frame_id().empty() && !got.back().gait().genes().empty() &&
+                stamp(got.back()) > stamp(got.front());
+        std::string d = "matched=" + std::to_string(matched) + " samples=" + std::to_string(got.size());
+        RequestedIncompatibleQosStatus iq;
+        r->get_requested_incompatible_qos_status(iq);
+        if (iq.total_count > 0) d += " incompatible-qos policy " + std::to_string(iq.last_policy_id);
+        if (!got.empty()) {
+            d += " terrain=" + got.back().terrain() + " voxels=" + std::to_string(got.back().voxels().size()) +
+                    " frame=" + got.back().header().frame_id() + " stamps " + num(stamp(got.front())) + ".." +
+                    num(stamp(got.back()));
+        }
+        check("topic-robot-state", ok, d);
+        p.sub->delete_datareader(r);
+    }
+
+    // -- optimise: a tiny MAP-Elites run, answered when done (the optimiser evaluates on sim_1
+    // and hands the archive to the repertoire).
+    vs::Optimise_Response_ opt;
+    bool have_opt = false;
+    {
+        Client<vs::Optimise_Request_, vs::Optimise_Response_> c(p, "/vsr/optimiser/optimise", t_opq, t_opp);
+        if (c.wait_for_service(30)) {
+            vs::Optimise_Request_ q;
+            q.algorithm("map-elites");
+            q.terrain("flat");
+            q.budget(20);
+            q.batch_size(10);
+            q.seed(5);
+            q.wait(true);
+            have_opt = c.call(q, opt, 180);
+        }
+        const auto& s = opt.summary();
+        check("optimise", have_opt && opt.ok() && !s.id().empty() && s.terrain() == "flat" && s.evaluations() == 20 &&
+                        s.elites() >= 1 && std::isfinite(s.best_fitness()),
+                have_opt ? "ok=" + std::to_string(opt.ok()) + " message='" + opt.message() + "' archive=" + s.id() +
+                                " evaluations=" + std::to_string(s.evaluations()) + " elites=" +
+                                std::to_string(s.elites()) + " best=" + num(s.best_fitness())
+                         : std::string("no reply"));
+    }
+
+    // -- get_gait on the terrain just trained: the archive's best elite.
+    Client<vs::GetGait_Request_, vs::GetGait_Response_> gg(p, "/vsr/repertoire/get_gait", t_ggq, t_ggp);
+    vs::GetGait_Response_ gait;
+    bool have_gait = false;
+    if (gg.wait_for_service(30)) {
+        vs::GetGait_Request_ q;
+        q.terrain("flat");
+        have_gait = gg.call(q, gait, 60);
+    }
+    check("get-gait", have_gait && gait.ok() && gait.source() == "archive" && gait.archive_id() == opt.summary().id() &&
+                    near(gait.elite().fitness(), opt.summary().best_fitness()) && !gait.elite().gait().genes().empty(),
+            have_gait ? "ok=" + std::to_string(gait.ok()) + " source=" + gait.source() + " archive=" +
+                            gait.archive_id() + " fitness=" + num(gait.elite().fitness()) + " genes=" +
+                            std::to_string(gait.elite().gait().genes().size())
+                      : std::string("no reply"));
+
+    // -- evaluate on sim_1: the elite again (the simulation is deterministic, so the same
+    // fitness) and a second gait, answered in order.
+    {
+        Client<vs::Evaluate_Request_, vs::Evaluate_Response_> c(p, "/vsr/sim_1/evaluate", t_evq, t_evp);
+        vs::Evaluate_Response_ rep;
+        bool have = false;
+        if (c.wait_for_service(30)) {
+            vs::Evaluate_Request_ q;
+            q.terrain("flat");
+            q.duration(episode);
+            vm::Gait_ other;
+            other.genes({0.87, 0.77, 0.18, 0.10, 0.41});
+            q.gaits({gait.elite().gait(), other});
+            have = c.call(q, rep, 60);
+        }
+        bool ok = have && rep.ok() && rep.results().size() == 2 && rep.results()[0].ok() && rep.results()[1].ok() &&
+                near(rep.results()[0].fitness(), gait.elite().fitness()) && rep.results()[0].steps() > 0;
+        std::string d = "no reply";
+        if (have) {
+            d = "ok=" + std::to_string(rep.ok()) + " message='" + rep.message() + "' results=" +
+                    std::to_string(rep.results().size());
+            if (rep.results().size() == 2) {
+                d += " fitness=" + num(rep.results()[0].fitness()) + " (elite " + num(gait.elite().fitness()) +
+                        ") second=" + num(rep.results()[1].fitness());
+            }
+        }
+        check("evaluate", ok, d);
+    }
+
+    // -- ros2 param parity: the parameter services of ros2-client (always Enhanced).
+    {
+        Client<rs::GetParameters_Request_, rs::GetParameters_Response_> c(p, "/vsr/sim_1/get_parameters", t_gpq, t_gpp);
+        rs::GetParameters_Response_ rep;
+        bool have = false;
+        if (c.wait_for_service(30)) {
+            rs::GetParameters_Request_ q;
+            q.names({"episode_s", "live", "terrain"});
+            have = c.call(q, rep, 30);
+        }
+        const auto& v = rep.values();
+        // rcl_interfaces/ParameterType: 1 bool, 3 double, 4 string.
+        bool ok = have && v.size() == 3 && v[0].type() == 3 && near(v[0].double_value(), episode) && v[1].type() == 1 &&
+                v[1].bool_value() && v[2].type() == 4 && v[2].string_value() == "flat";
+        check("param-get", ok,
+                have && v.size() == 3 ? "episode_s=" + num(v[0].double_value()) + " (type " + std::to_string(v[0].type()) +
+                                                ") live=" + std::to_string(v[1].bool_value()) + " terrain=" +
+                                                v[2].string_value()
+                                      : "reply=" + std::to_string(have) + " values=" + std::to_string(v.size()));
+    }
+    {
+        Client<rs::ListParameters_Request_, rs::ListParameters_Response_> c(p, "/vsr/optimiser/list_parameters", t_lpq, t_lpp);
+        rs::ListParameters_Response_ rep;
+        bool have = false;
+        if (c.wait_for_service(30)) {
+            rs::ListParameters_Request_ q;
+            q.depth(0);
+            have = c.call(q, rep, 30);
+        }
+        const auto& n = rep.result().names();
+        auto has = [&](const char* s) { return std::find(n.begin(), n.end(), s) != n.end(); };
+        std::string all;
+        for (const auto& s : n) all += (all.empty() ? "" : ",") + s;
+        check("param-list", have && has("episode_s") && has("in_process") && has("use_sim_time"),
+                have ? "names=" + all : std::string("no reply"));
+    }
+
+    // -- mapping mismatch: a second participant sends GetGait requests the way rmw_cyclonedds_cpp
+    // does (16-byte header {client guid, seq} before the payload) under the same type name to our
+    // Enhanced repertoire. They cannot be decoded; the node must log that once and keep serving.
+    {
+        Participant cy(domain, "cyclone_style_client");
+        DataWriter* w = cy.pub->create_datawriter(
+                cy.topic("rq/vsr/repertoire/get_gaitRequest", TypeSupport(new vs::CycloneGetGait_Request_PubSubType()),
+                        "vsr_msgs::srv::dds_::GetGait_Request_"),
+                writer_qos());
+        bool matched = wait_writer_matched(w, 20);
+        if (matched) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        int sent = 0;
+        for (int i = 1; matched && i <= 3; i++) {
+            vs::CycloneGetGait_Request_ q;
+            // Its low half, read as a CDR string length by an Enhanced server, is ~2.3e9 bytes.
+            q.client_guid(0x0123456789abcdefULL);
+            q.seq(i);
+            q.terrain("flat");
+            if (w->write(&q)) sent++;
+            std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        }
+        // Reliable delivery of the three before the participant goes away.
+        w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+        info("mismatch: sent " + std::to_string(sent) + " Cyclone-style get_gait requests (matched=" +
+                std::to_string(matched) + ")");
+        check("mismatch-sent", sent == 3, "sent=" + std::to_string(sent));
+        cy.pub->delete_datawriter(w);
+        cy.dp->delete_contained_entities();
+        DomainParticipantFactory::get_instance()->delete_participant(cy.dp);
+    }
+    {
+        // The repertoire still answers a correct (Enhanced) request afterwards.
+        vs::GetGait_Request_ q;
+        q.terrain("flat");
+        vs::GetGait_Response_ rep;
+        bool have = gg.call(q, rep, 30);
+        check("mismatch-survived", have && rep.ok() && rep.archive_id() == gait.archive_id(),
+                have ? "get_gait after the bad requests: ok=" + std::to_string(rep.ok()) + " archive=" + rep.archive_id()
+                     : std::string("no reply after the bad requests"));
+    }
+
+    // -- ours as a client of a Fast DDS server: the runner's `vsr call` against our server.
+    {
+        auto end = Clock::now() + std::chrono::seconds(60);
+        while (server.answered == 0 && !deadline_passed(end)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+        // Let the reply reach the client before the participant goes away.
+        server.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+        check("serve", server.answered >= 1, "answered " + std::to_string(server.answered.load()) +
+                        " request(s) on " + server.service);
+    }
+
+    std::printf("%d passed, %d failed\n", g_pass, g_fail);
+    std::fflush(stdout);
+    // Fast DDS tears down its threads at exit; skip explicit deletion of the remaining entities.
+    std::_Exit(g_fail == 0 && g_pass > 0 ? 0 : 1);
+}
