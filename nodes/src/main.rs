@@ -26,8 +26,35 @@ enum Command {
     Calibrate(cli::calibrate::CalibrateArgs),
     /// Evaluations per second per core on each paper terrain.
     Bench(cli::bench::BenchArgs),
+    /// Render a gait (GIF, animated SVG, strobe PNG) or an archive map (PNG).
+    Render(cli::render::RenderArgs),
+    /// Run a ROS 2 node of the suite: `vsr node sim|optimiser|repertoire [--ros-args …]`.
+    Node {
+        /// Which node.
+        kind: NodeKind,
+        /// The node's own arguments and `--ros-args …`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// Call a service of the suite (for people without ROS): `vsr call get-gait --terrain spiky`, …
+    Call {
+        /// The subcommand and its arguments (`vsr call --help`).
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
     /// Run the paper's protocol (optimise, transfer, figures, claims) from a TOML config.
     Experiment(cli::experiment::ExperimentArgs),
+}
+
+/// The nodes of the suite.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum NodeKind {
+    /// Batch evaluation and the live robot.
+    Sim,
+    /// MAP-Elites, CMA-ES and CMA-ME as a service.
+    Optimiser,
+    /// The archive store and `get_gait`.
+    Repertoire,
 }
 
 fn main() {
@@ -38,6 +65,17 @@ fn main() {
         Command::Calibrate(a) => cli::calibrate::run(a),
         Command::Bench(a) => cli::bench::run(a),
         Command::Experiment(a) => cli::experiment::run(a),
+        Command::Render(a) => cli::render::run(a),
+        Command::Node { kind, args } => {
+            let args = args.clone();
+            let r = match kind {
+                NodeKind::Sim => vsr_nodes::node::run_sim(args),
+                NodeKind::Optimiser => vsr_nodes::node::run_optimiser(args),
+                NodeKind::Repertoire => vsr_nodes::node::run_repertoire(args),
+            };
+            r.map_err(CliError::Runtime)
+        }
+        Command::Call { args } => vsr_nodes::node::run_call(args.clone()).map_err(CliError::Runtime),
     };
     if let Err(e) = result {
         report(&e);

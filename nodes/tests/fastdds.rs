@@ -124,7 +124,9 @@ fn scenario(rmw: &str, domain: &str) {
         "PASS get-gait",
         "PASS evaluate",
         "PASS param-get",
+        "PASS param-get-cyclone-node",
         "PASS param-list",
+        "PASS cyclone-param-limit",
         "PASS mismatch-sent",
         "PASS mismatch-survived",
         "PASS mismatch-logged-once",
@@ -133,6 +135,7 @@ fn scenario(rmw: &str, domain: &str) {
         "PASS mapping-sim",
         "PASS mapping-opt",
         "PASS mapping-rep",
+        "PASS mapping-sim2",
         "PASS alive-rep",
     ] {
         assert!(

@@ -81,8 +81,11 @@ pub struct Preset {
     /// penetrations reach 0.36 (SIM-REFERENCE §10).
     pub max_penetration_m: f64,
     /// Archive bounds `[[squish_min, squish_max], [wobble_min, wobble_max]]` in m² and rad² for the
-    /// 10×10 grid (values outside are clipped into the edge cells). Provisional: squish [0, 1.6],
-    /// wobble [0, 0.12], pending the calibration of `vsr calibrate`.
+    /// 10×10 grid (values outside are clipped into the edge cells). From `vsr calibrate --samples
+    /// 1000 --seed 1` (1000 random genomes on each of the six paper terrains, 25-s episodes): the
+    /// 95th percentiles over all 6000 evaluations, rounded up to two digits — squish 1.359 → 1.4 m²,
+    /// wobble 0.138 → 0.14 rad² (the wobble tail, robots pitching past 90°, reaches 2.2 rad² and is
+    /// clipped into the top row). 2D-VSR-Sim's own runs: squish p50/p99 0.36/1.53, wobble 0.024/1.03.
     pub descriptor_bounds: [[f64; 2]; 2],
 }
 
@@ -119,7 +122,7 @@ impl Preset {
             start_clearance_m: 1.0,
             max_body_speed_mps: 50.0,
             max_penetration_m: 0.5,
-            descriptor_bounds: [[0.0, 1.6], [0.0, 0.12]],
+            descriptor_bounds: [[0.0, 1.4], [0.0, 0.14]],
         }
     }
 

@@ -54,7 +54,7 @@ fn preset_round_trips_and_catalogue_lists_paper_terrains() {
     let q: Preset = serde_json::from_str(&s).unwrap();
     assert_eq!(p, q);
     assert_eq!(Preset::default(), p);
-    assert_eq!(p.descriptor_bounds, [[0.0, 1.6], [0.0, 0.12]]);
+    assert_eq!(p.descriptor_bounds, [[0.0, 1.4], [0.0, 0.14]]);
     let cat = Terrain::catalogue();
     for t in PAPER_TERRAINS {
         assert!(

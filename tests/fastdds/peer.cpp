@@ -22,7 +22,9 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -37,6 +39,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <mutex>
+#include <set>
+#include <cstring>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -101,19 +107,40 @@ static DataReaderQos reader_qos()
     return q;
 }
 
+// Prints every remote participant that comes or goes: the evidence when a check fails because
+// discovery broke rather than because of a wrong answer.
+struct DiscoveryLog : public DomainParticipantListener
+{
+    std::string who;
+    explicit DiscoveryLog(const std::string& w) : who(w) {}
+    void on_participant_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& i) override
+    {
+        using I = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+        const char* what = i.status == I::DISCOVERED_PARTICIPANT ? "discovered"
+                : i.status == I::REMOVED_PARTICIPANT             ? "removed"
+                : i.status == I::DROPPED_PARTICIPANT             ? "dropped (lease expired)"
+                                                                 : nullptr;
+        if (!what) return;
+        std::ostringstream g;
+        g << i.info.m_guid.guidPrefix;
+        info(who + ": participant " + g.str() + " '" + i.info.m_participantName.to_string() + "' " + what);
+    }
+};
+
 // One participant with a publisher and a subscriber; topics and types are created on demand.
 struct Participant
 {
+    DiscoveryLog log;
     DomainParticipant* dp = nullptr;
     Publisher* pub = nullptr;
     Subscriber* sub = nullptr;
     std::map<std::string, Topic*> topics;
 
-    Participant(int domain, const std::string& name)
+    Participant(int domain, const std::string& name) : log(name)
     {
         DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
         q.name(name);
-        dp = DomainParticipantFactory::get_instance()->create_participant(domain, q);
+        dp = DomainParticipantFactory::get_instance()->create_participant(domain, q, &log);
         if (!dp) {
             std::fprintf(stderr, "cannot create a participant on domain %d\n", domain);
             std::exit(2);
@@ -185,9 +212,14 @@ struct Client
     // sent before that goes to nobody.
     bool wait_for_service(double secs)
     {
-        bool ok = wait_writer_matched(writer, secs) && wait_reader_matched(reader, secs);
+        bool w = wait_writer_matched(writer, secs);
+        bool r = w && wait_reader_matched(reader, secs);
+        bool ok = w && r;
         if (ok) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-        if (!ok) info(service + ": no server matched within " + num(secs) + " s");
+        if (!ok) {
+            info(service + ": no server within " + num(secs) + " s (request writer matched=" + std::to_string(w) +
+                    ", reply reader matched=" + std::to_string(r) + ")");
+        }
         return ok;
     }
 
@@ -216,6 +248,9 @@ struct Client
                 bool ours = (rel.writer_guid() == reader->guid() || rel.writer_guid() == sent.writer_guid()) &&
                         rel.sequence_number() == sent.sequence_number();
                 if (ours) {
+                    info(service + ": reply correlated by related_sample_identity (" +
+                            (rel.writer_guid() == reader->guid() ? "our reply reader's GUID" : "our request writer's GUID") +
+                            ", seq " + std::to_string(rel.sequence_number().to64long()) + ")");
                     out = rep;
                     return true;
                 }
@@ -226,12 +261,43 @@ struct Client
     }
 };
 
+// Which readers a writer is matched with (their GUIDs, as instance handles).
+struct MatchedReaders : public DataWriterListener
+{
+    std::mutex m;
+    std::set<std::vector<uint8_t>> readers;
+    void on_publication_matched(DataWriter*, const PublicationMatchedStatus& st) override
+    {
+        std::vector<uint8_t> h(16);
+        for (int i = 0; i < 16; i++) h[i] = st.last_subscription_handle.value[i];
+        std::lock_guard<std::mutex> g(m);
+        if (st.current_count_change > 0) readers.insert(h);
+        if (st.current_count_change < 0) readers.erase(h);
+    }
+    // True once a reader of participant `prefix` is matched (waits at most `secs`).
+    bool wait_for_participant(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix, double secs)
+    {
+        auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secs));
+        do {
+            {
+                std::lock_guard<std::mutex> g(m);
+                for (const auto& h : readers) {
+                    if (std::memcmp(h.data(), prefix.value, 12) == 0) return true;
+                }
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        } while (!deadline_passed(end));
+        return false;
+    }
+};
+
 // The peer's own GetGait server (Enhanced mapping, as rmw_fastrtps_cpp's), in its own thread.
 struct GetGaitServer
 {
     std::string service;
     DataReader* reader;
     DataWriter* writer;
+    MatchedReaders matched;
     std::atomic<int> answered{0};
     std::atomic<bool> stop{false};
     std::thread th;
@@ -240,7 +306,7 @@ struct GetGaitServer
         : service(name)
     {
         reader = p.sub->create_datareader(p.topic("rq" + name + "Request", req_type), reader_qos());
-        writer = p.pub->create_datawriter(p.topic("rr" + name + "Reply", rep_type), writer_qos());
+        writer = p.pub->create_datawriter(p.topic("rr" + name + "Reply", rep_type), writer_qos(), &matched);
         th = std::thread([this] { run(); });
     }
 
@@ -266,6 +332,12 @@ struct GetGaitServer
                 rep.elite().fitness(4.25);
                 rep.elite().cell(7);
                 rep.elite().gait().genes({0.1, 0.2, 0.3, 0.4, 0.5});
+                // The reply is volatile: written before our reply writer has matched the client's
+                // reply reader, it is lost. rmw_fastrtps_cpp waits for the reader the request
+                // names; ros2-client names none, so wait for any reader of the client's participant.
+                if (!matched.wait_for_participant(si.sample_identity.writer_guid().guidPrefix, 10)) {
+                    info(service + ": the client's reply reader did not match within 10 s; replying anyway");
+                }
                 WriteParams wp;
                 wp.related_sample_identity(id);
                 if (writer->write(&rep, wp)) {
@@ -284,6 +356,29 @@ struct GetGaitServer
 };
 
 static bool near(double a, double b) { return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b)); }
+
+// get_parameters(episode_s, live, terrain) on a sim node, as `ros2 param get` does.
+static void param_get(Participant& p, const std::string& check_name, const std::string& node, double episode,
+        bool live, TypeSupport req_type, TypeSupport rep_type)
+{
+    Client<rs::GetParameters_Request_, rs::GetParameters_Response_> c(p, node + "/get_parameters", req_type, rep_type);
+    rs::GetParameters_Response_ rep;
+    bool have = false;
+    if (c.wait_for_service(30)) {
+        rs::GetParameters_Request_ q;
+        q.names({"episode_s", "live", "terrain"});
+        have = c.call(q, rep, 30);
+    }
+    const auto& v = rep.values();
+    // rcl_interfaces/ParameterType: 1 bool, 3 double, 4 string.
+    bool ok = have && v.size() == 3 && v[0].type() == 3 && near(v[0].double_value(), episode) && v[1].type() == 1 &&
+            v[1].bool_value() == live && v[2].type() == 4 && v[2].string_value() == "flat";
+    check(check_name, ok,
+            have && v.size() == 3 ? node + ": episode_s=" + num(v[0].double_value()) + " (type " +
+                                            std::to_string(v[0].type()) + ") live=" + std::to_string(v[1].bool_value()) +
+                                            " terrain=" + v[2].string_value()
+                                  : node + ": reply=" + std::to_string(have) + " values=" + std::to_string(v.size()));
+}
 
 int main(int argc, char** argv)
 {
@@ -416,26 +511,11 @@ int main(int argc, char** argv)
         check("evaluate", ok, d);
     }
 
-    // -- ros2 param parity: the parameter services of ros2-client (always Enhanced).
-    {
-        Client<rs::GetParameters_Request_, rs::GetParameters_Response_> c(p, "/vsr/sim_1/get_parameters", t_gpq, t_gpp);
-        rs::GetParameters_Response_ rep;
-        bool have = false;
-        if (c.wait_for_service(30)) {
-            rs::GetParameters_Request_ q;
-            q.names({"episode_s", "live", "terrain"});
-            have = c.call(q, rep, 30);
-        }
-        const auto& v = rep.values();
-        // rcl_interfaces/ParameterType: 1 bool, 3 double, 4 string.
-        bool ok = have && v.size() == 3 && v[0].type() == 3 && near(v[0].double_value(), episode) && v[1].type() == 1 &&
-                v[1].bool_value() && v[2].type() == 4 && v[2].string_value() == "flat";
-        check("param-get", ok,
-                have && v.size() == 3 ? "episode_s=" + num(v[0].double_value()) + " (type " + std::to_string(v[0].type()) +
-                                                ") live=" + std::to_string(v[1].bool_value()) + " terrain=" +
-                                                v[2].string_value()
-                                      : "reply=" + std::to_string(have) + " values=" + std::to_string(v.size()));
-    }
+    // -- ros2 param parity: the parameter services of ros2-client (always Enhanced), on sim_1 and
+    // on /cyc/sim_2, a sim node started with RMW_IMPLEMENTATION=rmw_cyclonedds_cpp: its own
+    // services use the Cyclone mapping, its parameter services still the Enhanced one.
+    param_get(p, "param-get", "/vsr/sim_1", episode, true, t_gpq, t_gpp);
+    param_get(p, "param-get-cyclone-node", "/cyc/sim_2", episode, false, t_gpq, t_gpp);
     {
         Client<rs::ListParameters_Request_, rs::ListParameters_Response_> c(p, "/vsr/optimiser/list_parameters", t_lpq, t_lpp);
         rs::ListParameters_Response_ rep;
@@ -479,6 +559,39 @@ int main(int argc, char** argv)
         info("mismatch: sent " + std::to_string(sent) + " Cyclone-style get_gait requests (matched=" +
                 std::to_string(matched) + ")");
         check("mismatch-sent", sent == 3, "sent=" + std::to_string(sent));
+
+        // What `ros2 param get` on rmw_cyclonedds_cpp meets: a Cyclone-style get_parameters to
+        // /cyc/sim_2, a node running the Cyclone mapping. ros2-client serves parameters with the
+        // Enhanced mapping only, so this request cannot be decoded and gets no reply. This pins
+        // the limitation stated in the README; if it ever gets a reply, update the README.
+        DataWriter* pw = cy.pub->create_datawriter(
+                cy.topic("rq/cyc/sim_2/get_parametersRequest", TypeSupport(new rs::CycloneGetParameters_Request_PubSubType()),
+                        "rcl_interfaces::srv::dds_::GetParameters_Request_"),
+                writer_qos());
+        DataReader* pr = cy.sub->create_datareader(
+                cy.topic("rr/cyc/sim_2/get_parametersReply", TypeSupport(new rs::CycloneGetParameters_Response_PubSubType()),
+                        "rcl_interfaces::srv::dds_::GetParameters_Response_"),
+                reader_qos());
+        bool pm = wait_writer_matched(pw, 20) && wait_reader_matched(pr, 20);
+        if (pm) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        rs::CycloneGetParameters_Request_ pq;
+        pq.client_guid(0x0123456789abcdefULL);
+        pq.seq(1);
+        pq.names({"episode_s"});
+        bool psent = pm && pw->write(&pq);
+        bool replied = false;
+        auto pend = Clock::now() + std::chrono::seconds(5);
+        while (psent && !replied && !deadline_passed(pend)) {
+            pr->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000));
+            rs::CycloneGetParameters_Response_ r;
+            SampleInfo si;
+            while (pr->take_next_sample(&r, &si) == ReturnCode_t::RETCODE_OK) replied = replied || si.valid_data;
+        }
+        check("cyclone-param-limit", psent && !replied,
+                std::string("Cyclone-style get_parameters to /cyc/sim_2: ") +
+                        (!psent ? "not sent (matched=" + std::to_string(pm) + ")"
+                                : replied ? "got a reply: the parameter services now follow the mapping, update the README"
+                                          : "no reply within 5 s (ros2-client's parameter services are Enhanced only)"));
         cy.pub->delete_datawriter(w);
         cy.dp->delete_contained_entities();
         DomainParticipantFactory::get_instance()->delete_participant(cy.dp);

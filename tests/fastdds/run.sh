@@ -57,6 +57,11 @@ fail() { echo "FAIL $*"; rc=1; }
 mkdir -p "$WORK/store"
 start sim "$BIN/sim_node" --id 1 --ros-args -p rate:=4.0 -p episode_s:=$EP
 P_sim=$LAST
+# A second sim node with the Cyclone mapping, out of the optimiser's way (/cyc, not /vsr/sim_*):
+# its parameter services must still answer the Enhanced peer.
+RMW_IMPLEMENTATION=rmw_cyclonedds_cpp start sim2 "$BIN/sim_node" --id 2 \
+  --ros-args -r __ns:=/cyc -p episode_s:=$EP -p live:=false
+P_sim2=$LAST
 start opt "$BIN/optimiser_node" --ros-args -p episode_s:=$EP -p discover_timeout_s:=30.0
 P_opt=$LAST
 start rep "$BIN/repertoire_node" --ros-args -p store:="$WORK/store"
@@ -86,27 +91,29 @@ for n in sim opt rep; do
   if grep -q "mapping Enhanced" "$WORK/$n.err"; then pass "mapping-$n: Enhanced"
   else fail "mapping-$n: no 'mapping Enhanced' in its log"; fi
 done
+if grep -q "mapping Cyclone" "$WORK/sim2.err"; then pass "mapping-sim2: Cyclone"
+else fail "mapping-sim2: no 'mapping Cyclone' in its log"; fi
 
 # The three Cyclone-style requests: exactly one warning, naming the mapping.
 n_warn=$(grep -c "cannot decode a request" "$WORK/rep.err" || true)
 if [[ $n_warn == 1 ]] && grep "cannot decode a request" "$WORK/rep.err" | grep -q "mapping mismatch"; then
-  pass "mismatch-logged-once: $(grep "cannot decode a request" "$WORK/rep.err" | sed 's/^.*WARN //' | head -c 400)"
+  pass "mismatch-logged-once: $(grep "cannot decode a request" "$WORK/rep.err" | sed 's/\x1b\[[0-9;]*m//g; s/^.*WARN *//')"
 else
   fail "mismatch-logged-once: $n_warn warnings in the repertoire's log (want 1, with a mapping hint)"
 fi
 
 # Nobody died: every node still running, none panicked; then a clean SIGTERM.
-for n in sim opt rep; do
+for n in sim sim2 opt rep; do
   v="P_$n"
   if kill -0 "${!v}" 2>/dev/null && ! grep -q panicked "$WORK/$n.err"; then pass "alive-$n"
   else fail "alive-$n: the node is gone or panicked"; fi
 done
-for n in sim opt rep; do
+for n in sim sim2 opt rep; do
   v="P_$n"; kill -TERM "${!v}" 2>/dev/null || true
   timeout 20 tail --pid="${!v}" -f /dev/null || true
   wait "${!v}" 2>/dev/null || true
 done
 if [[ $rc != 0 ]]; then
-  for n in sim opt rep call; do echo "---- $n (stderr, last 30 lines) ----"; tail -n 30 "$WORK/$n.err" || true; done
+  for n in sim sim2 opt rep call; do echo "---- $n (stderr, last 30 lines) ----"; tail -n 30 "$WORK/$n.err" || true; done
 fi
 exit $rc

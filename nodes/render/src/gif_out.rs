@@ -124,7 +124,7 @@ fn changed_box(a: &[u8], b: &[u8], w: usize) -> Option<(usize, usize, usize, usi
 
 /// Writes the animation of `trace` on `terrain` as a looping GIF to `w` and returns the number of
 /// frames: [`RenderOptions::frame_count`], frame k showing the trace at t = k / fps. The camera
-/// follows the robot ([`crate::Camera::follow`]).
+/// follows the robot as [`cameras`] says.
 pub fn gif<W: Write>(
     trace: &Trace,
     terrain: &Terrain,

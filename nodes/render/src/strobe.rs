@@ -114,7 +114,7 @@ pub(crate) fn draw_strobe(
         terrain,
         &cam,
         w,
-        marker_step(view_m * 0.5),
+        marker_step(view_m),
         h as i32 - font_px as i32 - 2,
         font_px,
     )?;
@@ -134,11 +134,13 @@ pub(crate) fn draw_strobe(
         let c = rgb(viridis(0.85 * f.t_s / t_end));
         draw_robot(area, f, &cam, None, c)?;
     }
-    // time labels over every few outlines (and the last)
+    // time labels over every few outlines
     let style = (FAMILY, font_px).into_font().color(&rgb(colours::INK));
-    let label_every = ((frames.len() as f64 / 8.0).ceil() as usize).max(1);
+    let label_every = ((frames.len() as f64 / 6.0).ceil() as usize).max(1);
     for (i, f) in frames.iter().enumerate() {
-        if i % label_every != 0 && i + 1 != frames.len() {
+        let last = i + 1 == frames.len();
+        // the last outline gets a label unless the previous label is too close
+        if i % label_every != 0 && !(last && 2 * (i % label_every) >= label_every) {
             continue;
         }
         let ytop = f
@@ -158,8 +160,12 @@ pub(crate) fn draw_strobe(
         ))
         .map_err(derr)?;
     }
-    area.draw(&Text::new(title.to_string(), (4, 3), style))
-        .map_err(derr)?;
+    area.draw(&Text::new(
+        title.to_string(),
+        (4, 4 + font_px as i32 / 4),
+        style,
+    ))
+    .map_err(derr)?;
     Ok(())
 }
 

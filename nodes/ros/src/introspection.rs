@@ -9,20 +9,23 @@
 //! rclcpp does with `RCL_SERVICE_INTROSPECTION_CONTENTS`. `ros2 bag record --all-services` and
 //! the suite's recorder record these topics.
 //!
-//! Wiring: [`enable`] creates the event writer for one service and side and registers it
-//! process-wide; the service loop and the call helper look it up with [`get`] by service name,
-//! so neither needs a new parameter. Introspection is on unless
+//! Wiring: [`for_service`] returns the event writer of one service and side, creating it on
+//! first use (its DDS type is derived from the service's own request topic on the participant,
+//! so no type names are needed) and registering it process-wide; [`get`] looks a registered one
+//! up by service name. The service loop and the call helper need one lookup each and a call per
+//! event. Introspection is on unless
 //! `VSR_SERVICE_INTROSPECTION` is `off`/`0`/`false` ([`enabled_from_env`]).
 
-use std::any::Any;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use ros2_client::dds::rustdds::{
     self,
-    no_key::DataWriterCdr,
+    bytes::Bytes,
+    no_key,
     policy::{Durability, History, Reliability},
-    DomainParticipant, QosPolicyBuilder, TopicKind,
+    CDRSerializerAdapter, DomainParticipant, QosPolicyBuilder, RepresentationIdentifier,
+    TopicDescription, TopicKind,
 };
 use ros2_client::request_id::RmwRequestId;
 use serde::{Deserialize, Serialize};
@@ -83,15 +86,16 @@ pub struct EventInfo {
     pub sequence_number: i64,
 }
 
-/// `pkg/srv/Srv_Event`: the info plus the request or the response (sequences of at most one).
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub struct Event<Req, Resp> {
+/// `pkg/srv/Srv_Event`, borrowing its payload: the info plus the request or the response
+/// (sequences of at most one).
+#[derive(Debug, Serialize)]
+pub struct EventRef<'a, Req, Resp> {
     /// Kind, stamp, client, call.
     pub info: EventInfo,
     /// The request (request events).
-    pub request: Vec<Req>,
+    pub request: &'a [Req],
     /// The response (response events).
-    pub response: Vec<Resp>,
+    pub response: &'a [Resp],
 }
 
 /// Why introspection could not be set up.
@@ -104,9 +108,28 @@ pub struct IntrospectionError {
     pub reason: String,
 }
 
-/// The event writer of one service (one side).
-pub struct Introspection<Req, Resp> {
-    writer: DataWriterCdr<Event<Req, Resp>>,
+/// An already serialized CDR body (the writer adds the CDR_LE encapsulation header).
+pub struct Body(Bytes);
+
+/// Writes [`Body`] verbatim.
+pub struct BodyAdapter;
+
+impl no_key::SerializerAdapter<Body> for BodyAdapter {
+    type Error = std::convert::Infallible;
+
+    fn output_encoding() -> RepresentationIdentifier {
+        RepresentationIdentifier::CDR_LE
+    }
+
+    fn to_bytes(value: &Body) -> Result<Bytes, Self::Error> {
+        Ok(value.0.clone())
+    }
+}
+
+/// The event writer of one service (one side). Not generic: each event is serialized as it is
+/// published, so requests and responses are borrowed, never cloned.
+pub struct Introspection {
+    writer: no_key::DataWriter<Body, BodyAdapter>,
     service: String,
     role: Role,
 }
@@ -121,17 +144,20 @@ pub fn event_topic(service: &str) -> String {
     format!("{}{EVENT_TOPIC_SUFFIX}", service.trim_end_matches('/'))
 }
 
-impl<Req, Resp> Introspection<Req, Resp>
-where
-    Req: Serialize + Clone,
-    Resp: Serialize + Clone,
-{
-    /// An event writer for `service` (absolute ROS name) of type `pkg/srv/srv` on `participant`.
+/// `pkg::srv::dds_::Srv_Request_` → `pkg::srv::dds_::Srv_Event_`.
+pub fn event_type_of_request(request_dds_type: &str) -> Option<String> {
+    request_dds_type
+        .strip_suffix("_Request_")
+        .filter(|p| p.contains("::srv::dds_::"))
+        .map(|p| format!("{p}_Event_"))
+}
+
+impl Introspection {
+    /// An event writer for `service` (absolute ROS name) with DDS type `event_dds_type`.
     pub fn new(
         participant: &DomainParticipant,
         service: &str,
-        pkg: &str,
-        srv: &str,
+        event_dds_type: &str,
         role: Role,
     ) -> Result<Self, IntrospectionError> {
         let err = |e: &dyn std::fmt::Debug| IntrospectionError {
@@ -148,14 +174,14 @@ where
         let topic = participant
             .create_topic(
                 format!("rt{}", event_topic(service)),
-                event_dds_type(pkg, srv),
+                event_dds_type.to_string(),
                 &qos,
                 TopicKind::NoKey,
             )
             .map_err(|e| err(&e))?;
         let publisher = participant.create_publisher(&qos).map_err(|e| err(&e))?;
         let writer = publisher
-            .create_datawriter_no_key_cdr::<Event<Req, Resp>>(&topic, None)
+            .create_datawriter_no_key::<Body, BodyAdapter>(&topic, None)
             .map_err(|e| err(&e))?;
         Ok(Introspection {
             writer,
@@ -169,59 +195,75 @@ where
         &self.service
     }
 
+    /// Which side this reports for.
+    pub fn role(&self) -> Role {
+        self.role
+    }
+
     /// Publishes one event now; failures are logged, never returned (introspection must not
     /// break a call).
-    pub fn publish(
+    pub fn publish<Req: Serialize, Resp: Serialize>(
         &self,
         event_type: u8,
         id: &RmwRequestId,
         request: Option<&Req>,
         response: Option<&Resp>,
     ) {
-        let event = Event {
+        let event = EventRef {
             info: EventInfo {
                 event_type,
                 stamp: Stamp::now(),
                 client_gid: id.writer_gid.to_bytes16(),
                 sequence_number: id.sequence_number,
             },
-            request: request.into_iter().cloned().collect(),
-            response: response.into_iter().cloned().collect(),
+            request: request.map(std::slice::from_ref).unwrap_or_default(),
+            response: response.map(std::slice::from_ref).unwrap_or_default(),
         };
-        if let Err(e) = self.writer.write(event, Some(rustdds::Timestamp::now())) {
+        let body =
+            match <CDRSerializerAdapter<EventRef<'_, Req, Resp>> as no_key::SerializerAdapter<
+                EventRef<'_, Req, Resp>,
+            >>::to_bytes(&event)
+            {
+                Ok(b) => b,
+                Err(e) => {
+                    tracing::debug!("{}: cannot serialize service event: {e}", self.service);
+                    return;
+                }
+            };
+        if self
+            .writer
+            .write(Body(body), Some(rustdds::Timestamp::now()))
+            .is_err()
+        {
             tracing::debug!(
-                "{}: cannot publish service event {event_type}: {e:?}",
+                "{}: cannot publish service event {event_type}",
                 self.service
             );
         }
     }
 
     /// Server side: the request `id` arrived.
-    pub fn request_received(&self, id: &RmwRequestId, request: &Req) {
-        debug_assert_eq!(self.role, Role::Server);
-        self.publish(REQUEST_RECEIVED, id, Some(request), None);
+    pub fn request_received<Req: Serialize>(&self, id: &RmwRequestId, request: &Req) {
+        self.publish::<Req, ()>(REQUEST_RECEIVED, id, Some(request), None);
     }
 
     /// Server side: the response to `id` is being sent.
-    pub fn response_sent(&self, id: &RmwRequestId, response: &Resp) {
-        debug_assert_eq!(self.role, Role::Server);
-        self.publish(RESPONSE_SENT, id, None, Some(response));
+    pub fn response_sent<Resp: Serialize>(&self, id: &RmwRequestId, response: &Resp) {
+        self.publish::<(), Resp>(RESPONSE_SENT, id, None, Some(response));
     }
 
     /// Client side: the request `id` was sent.
-    pub fn request_sent(&self, id: &RmwRequestId, request: &Req) {
-        debug_assert_eq!(self.role, Role::Client);
-        self.publish(REQUEST_SENT, id, Some(request), None);
+    pub fn request_sent<Req: Serialize>(&self, id: &RmwRequestId, request: &Req) {
+        self.publish::<Req, ()>(REQUEST_SENT, id, Some(request), None);
     }
 
     /// Client side: the response to `id` arrived.
-    pub fn response_received(&self, id: &RmwRequestId, response: &Resp) {
-        debug_assert_eq!(self.role, Role::Client);
-        self.publish(RESPONSE_RECEIVED, id, None, Some(response));
+    pub fn response_received<Resp: Serialize>(&self, id: &RmwRequestId, response: &Resp) {
+        self.publish::<(), Resp>(RESPONSE_RECEIVED, id, None, Some(response));
     }
 }
 
-type Registry = Mutex<HashMap<(String, Role), Arc<dyn Any + Send + Sync>>>;
+type Registry = Mutex<HashMap<(String, Role), Arc<Introspection>>>;
 
 fn registry() -> &'static Registry {
     static REGISTRY: OnceLock<Registry> = OnceLock::new();
@@ -240,52 +282,77 @@ pub fn enabled_from_env() -> bool {
     }
 }
 
+fn register(
+    participant: &DomainParticipant,
+    service: &str,
+    event_type: &str,
+    role: Role,
+) -> Result<Arc<Introspection>, IntrospectionError> {
+    let mut reg = registry().lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(i) = reg.get(&(service.to_string(), role)) {
+        return Ok(Arc::clone(i));
+    }
+    let i = Arc::new(Introspection::new(participant, service, event_type, role)?);
+    reg.insert((service.to_string(), role), Arc::clone(&i));
+    Ok(i)
+}
+
 /// Creates (once) and registers the event writer of `service` (type `pkg/srv/srv`) for `role`;
-/// returns it, or `None` when introspection is off ([`enabled_from_env`]).
-pub fn enable<Req, Resp>(
+/// `None` when introspection is off ([`enabled_from_env`]).
+pub fn enable(
     participant: &DomainParticipant,
     service: &str,
     pkg: &str,
     srv: &str,
     role: Role,
-) -> Result<Option<Arc<Introspection<Req, Resp>>>, IntrospectionError>
-where
-    Req: Serialize + Clone + Send + Sync + 'static,
-    Resp: Serialize + Clone + Send + Sync + 'static,
-{
+) -> Result<Option<Arc<Introspection>>, IntrospectionError> {
     if !enabled_from_env() {
         return Ok(None);
     }
-    if let Some(i) = get::<Req, Resp>(service, role) {
-        return Ok(Some(i));
+    register(participant, service, &event_dds_type(pkg, srv), role).map(Some)
+}
+
+/// The event writer of `service` for `role`: the registered one, or a new one whose type is
+/// derived from the service's request topic `rq<service>Request` on this participant (a server
+/// or client of the service must exist). `None` when off or when the type cannot be found.
+pub fn for_service(
+    participant: &DomainParticipant,
+    service: &str,
+    role: Role,
+) -> Option<Arc<Introspection>> {
+    if !enabled_from_env() {
+        return None;
     }
-    let i = Arc::new(Introspection::<Req, Resp>::new(
-        participant,
-        service,
-        pkg,
-        srv,
-        role,
-    )?);
+    if let Some(i) = get(service, role) {
+        return Some(i);
+    }
+    let topic = participant
+        .find_topic(&format!("rq{service}Request"), std::time::Duration::ZERO)
+        .ok()
+        .flatten()?;
+    let Some(event_type) = event_type_of_request(topic.get_type().name()) else {
+        tracing::debug!(
+            "{service}: request type {} is not a ROS service type",
+            topic.get_type().name()
+        );
+        return None;
+    };
+    match register(participant, service, &event_type, role) {
+        Ok(i) => Some(i),
+        Err(e) => {
+            tracing::warn!("{e}");
+            None
+        }
+    }
+}
+
+/// The registered event writer of `service` for `role`.
+pub fn get(service: &str, role: Role) -> Option<Arc<Introspection>> {
     registry()
         .lock()
         .unwrap_or_else(|e| e.into_inner())
-        .insert((service.to_string(), role), i.clone());
-    Ok(Some(i))
-}
-
-/// The registered event writer of `service` for `role`, if [`enable`] was called with these
-/// request and response types.
-pub fn get<Req, Resp>(service: &str, role: Role) -> Option<Arc<Introspection<Req, Resp>>>
-where
-    Req: Send + Sync + 'static,
-    Resp: Send + Sync + 'static,
-{
-    let any = registry()
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
         .get(&(service.to_string(), role))
-        .cloned()?;
-    any.downcast::<Introspection<Req, Resp>>().ok()
+        .cloned()
 }
 
 #[cfg(test)]
@@ -302,5 +369,38 @@ mod tests {
             event_topic("/vsr/sim_0/evaluate"),
             "/vsr/sim_0/evaluate/_service_event"
         );
+        assert_eq!(
+            event_type_of_request("vsr_msgs::srv::dds_::GetGait_Request_").as_deref(),
+            Some("vsr_msgs::srv::dds_::GetGait_Event_")
+        );
+        assert_eq!(event_type_of_request("vsr_msgs::msg::dds_::Gait_"), None);
+    }
+
+    #[test]
+    fn event_layout_is_service_msgs() {
+        // ServiceEventInfo: u8 @0, Time @4, char[16] @12, i64 @32 (aligned); then the two
+        // sequences: request of 1 u32 (len @40, value @44), response empty (len @48).
+        let ev = EventRef::<u32, u64> {
+            info: EventInfo {
+                event_type: REQUEST_RECEIVED,
+                stamp: Stamp { sec: 1, nanosec: 2 },
+                client_gid: [7; 16],
+                sequence_number: 9,
+            },
+            request: &[5],
+            response: &[],
+        };
+        let b = <CDRSerializerAdapter<EventRef<'_, u32, u64>> as no_key::SerializerAdapter<
+            EventRef<'_, u32, u64>,
+        >>::to_bytes(&ev)
+        .expect("cdr");
+        assert_eq!(b.len(), 52);
+        assert_eq!(b[0], 1);
+        assert_eq!(&b[4..8], &1i32.to_le_bytes());
+        assert_eq!(&b[12..28], &[7; 16]);
+        assert_eq!(&b[32..40], &9i64.to_le_bytes());
+        assert_eq!(&b[40..44], &1u32.to_le_bytes());
+        assert_eq!(&b[44..48], &5u32.to_le_bytes());
+        assert_eq!(&b[48..52], &0u32.to_le_bytes());
     }
 }

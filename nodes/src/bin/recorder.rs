@@ -6,7 +6,7 @@
 mod cli {
     pub use vsr_nodes::cli::CliError;
 }
-#[allow(dead_code)]
+#[allow(dead_code, unused_imports)]
 #[path = "../record/mod.rs"]
 mod record;
 

@@ -24,6 +24,41 @@ pub struct ExperimentArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Skip the GIFs of the best gaits in the report.
+    #[arg(long)]
+    pub no_gifs: bool,
+}
+
+/// Render the best gait per training terrain and algorithm as a GIF (10 fps keeps them small)
+/// and link them from `report.md`.
+fn append_gaits(out: &std::path::Path) -> CliResult {
+    let opts = vsr_render::RenderOptions {
+        fps: 10.0,
+        ..vsr_render::RenderOptions::default()
+    };
+    let gifs = vsr_render::render_report_gifs(out, &opts).map_err(anyhow::Error::from)?;
+    let mut section = String::from(
+        "\n## Gaits\n\nThe best gait of each algorithm on its training terrain (best trial), \
+         colour = voxel area ratio.\n\n| algorithm | training terrain | trial | fitness (m/s) | gait |\n|---|---|---|---|---|\n",
+    );
+    for g in &gifs {
+        let rel = g.path.strip_prefix(out).unwrap_or(&g.path);
+        section.push_str(&format!(
+            "| {} | {} | {} | {:.3} | ![{} on {}]({}) |\n",
+            g.algorithm,
+            g.terrain,
+            g.trial,
+            g.fitness,
+            g.algorithm,
+            g.terrain,
+            rel.display()
+        ));
+    }
+    let report = out.join("report.md");
+    let mut text = std::fs::read_to_string(&report)?;
+    text.push_str(&section);
+    experiment::runner::write_atomic(&report, text.as_bytes()).map_err(anyhow::Error::from)?;
+    Ok(())
 }
 
 /// An indicatif bar over evaluations.
@@ -71,6 +106,9 @@ pub fn run(args: &ExperimentArgs) -> CliResult {
         .install(|| experiment::run(&resolved, &out, args.resume, &progress))
         .map_err(anyhow::Error::from)?;
     progress.0.finish_and_clear();
+    if !args.no_gifs {
+        append_gaits(&out)?;
+    }
     println!(
         "{} runs ({} resumed), {} evaluations in {:.1} s ({:.0} evaluations/s); results in {}",
         ex.records.len(),

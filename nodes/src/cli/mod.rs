@@ -9,6 +9,7 @@ pub mod error;
 pub mod eval;
 pub mod experiment;
 pub mod input;
+pub mod render;
 pub mod sample;
 pub mod terrains;
 

@@ -21,6 +21,15 @@ pub enum Colour {
     Control,
 }
 
+impl From<Colour> for ColourBy {
+    fn from(c: Colour) -> ColourBy {
+        match c {
+            Colour::Area => ColourBy::AreaRatio,
+            Colour::Control => ColourBy::Control,
+        }
+    }
+}
+
 /// How the animation's camera follows the robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum CameraArg {
@@ -28,6 +37,15 @@ pub enum CameraArg {
     Page,
     /// Keeps the robot in the middle of every frame.
     Follow,
+}
+
+impl From<CameraArg> for CameraMode {
+    fn from(c: CameraArg) -> CameraMode {
+        match c {
+            CameraArg::Page => CameraMode::Page,
+            CameraArg::Follow => CameraMode::Follow,
+        }
+    }
 }
 
 /// Arguments of `vsr render`.
@@ -48,9 +66,13 @@ pub struct RenderArgs {
     /// --out must then be a .png.
     #[arg(long, value_name = "FILE", conflicts_with = "genes")]
     pub archive: Option<PathBuf>,
+    /// An experiment's results folder: write figures/gait_<algorithm>_<terrain>.gif there, the
+    /// best gait of each algorithm on each training terrain (320x200 px, --fps, default 30).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["genes", "archive", "out", "terrain", "terrain_file"])]
+    pub report: Option<PathBuf>,
     /// Output file: .gif (animation), .svg (animated SVG) or .png (strobe, or archive map).
-    #[arg(long, value_name = "FILE")]
-    pub out: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present = "report")]
+    pub out: Option<PathBuf>,
     /// Frames per second of the animation (at most 50).
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub fps: f64,
@@ -78,7 +100,7 @@ pub struct RenderArgs {
         allow_hyphen_values = true
     )]
     pub view: f64,
-    /// Seconds between two outlines of a strobe (default: 1 s, 2.5 s in the archive map).
+    /// Seconds between two outlines of a strobe (default 2.5 s).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub every: Option<f64>,
     /// How many of the archive's best elites get a strobe.
@@ -135,7 +157,14 @@ fn positive(name: &str, v: f64) -> CliResult<f64> {
 
 /// Run `vsr render`.
 pub fn run(args: &RenderArgs) -> CliResult {
-    let format = format_of(&args.out)?;
+    if let Some(dir) = &args.report {
+        return report(args, dir);
+    }
+    let out = args
+        .out
+        .as_deref()
+        .ok_or_else(|| CliError::input("--out FILE is required"))?;
+    let format = format_of(out)?;
     let terrain = input::terrain(args.terrain.as_deref(), args.terrain_file.as_deref())?;
     let cfg = EvalConfig {
         duration_s: input::duration(args.duration)?,
@@ -149,7 +178,7 @@ pub fn run(args: &RenderArgs) -> CliResult {
         if format != Format::Png {
             return Err(CliError::input(format!(
                 "--archive draws a PNG: --out {} must end in .png",
-                args.out.display()
+                out.display()
             )));
         }
         let text = std::fs::read_to_string(path)
@@ -172,13 +201,13 @@ pub fn run(args: &RenderArgs) -> CliResult {
             eval: cfg,
             ..defaults
         };
-        let mut w = create(&args.out)?;
+        let mut w = create(out)?;
         let (pw, ph) =
             vsr_render::archive_png(&archive, &terrain, &opts, &mut w).map_err(render_err)?;
         w.flush()?;
         println!(
             "wrote {} ({pw}x{ph} px, {} elites, top {} re-simulated on {})",
-            args.out.display(),
+            out.display(),
             archive.len(),
             args.top.min(archive.len()),
             terrain.name()
@@ -196,15 +225,9 @@ pub fn run(args: &RenderArgs) -> CliResult {
         height: args.height.unwrap_or(h),
         fps: args.fps,
         duration_s: Some(cfg.duration_s),
-        colour_by: match args.colour {
-            Colour::Area => ColourBy::AreaRatio,
-            Colour::Control => ColourBy::Control,
-        },
+        colour_by: args.colour.into(),
         view_width_m: args.view,
-        camera: match args.camera {
-            CameraArg::Page => CameraMode::Page,
-            CameraArg::Follow => CameraMode::Follow,
-        },
+        camera: args.camera.into(),
     };
     // check the options before simulating
     let opts = match format {
@@ -221,7 +244,7 @@ pub fn run(args: &RenderArgs) -> CliResult {
         (Some(a), Some(b)) => b.centre[0] - a.centre[0],
         _ => 0.0,
     };
-    let mut w = create(&args.out)?;
+    let mut w = create(out)?;
     let what = match (format, opts) {
         (Format::Gif, Some(o)) => {
             let n = vsr_render::gif(&trace, &terrain, &o, &mut w).map_err(render_err)?;
@@ -241,7 +264,7 @@ pub fn run(args: &RenderArgs) -> CliResult {
         _ => {
             let o = StrobeOptions {
                 width: args.width.unwrap_or(1200),
-                every_s: args.every.unwrap_or(1.0),
+                every_s: args.every.unwrap_or(2.5),
                 title: None,
             };
             let (pw, ph) =
@@ -252,11 +275,46 @@ pub fn run(args: &RenderArgs) -> CliResult {
     w.flush()?;
     println!(
         "wrote {} ({what}); terrain {}, Δx {:+.3} m in {} s",
-        args.out.display(),
+        out.display(),
         terrain.name(),
         dx,
         cfg.duration_s
     );
+    Ok(())
+}
+
+/// `vsr render --report DIR`: the report's gait GIFs.
+fn report(args: &RenderArgs, dir: &Path) -> CliResult {
+    if !dir.is_dir() {
+        return Err(CliError::input(format!(
+            "--report {}: not a folder",
+            dir.display()
+        )));
+    }
+    let opts = RenderOptions {
+        width: args.width.unwrap_or(320),
+        height: args.height.unwrap_or(200),
+        fps: args.fps,
+        duration_s: None,
+        colour_by: args.colour.into(),
+        view_width_m: args.view,
+        camera: args.camera.into(),
+    };
+    opts.validate().map_err(render_err)?;
+    let written = vsr_render::render_report_gifs(dir, &opts).map_err(|e| match e {
+        vsr_render::RenderError::Results { .. } => CliError::input(e),
+        other => render_err(other),
+    })?;
+    for g in &written {
+        println!(
+            "wrote {} ({} on {}, trial {}, {:.3} m/s)",
+            g.path.display(),
+            g.algorithm,
+            g.terrain,
+            g.trial,
+            g.fitness
+        );
+    }
     Ok(())
 }
 

@@ -567,3 +567,65 @@ fn log_result(lg: &RosLogger, what: &str, arg: &str, ok: bool, notable: bool, ms
         lg.warn(format!("{what}({arg}) rejected: {msg}"));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn req(id: &str, terrain: &str, json: &str) -> StoreArchiveRequest {
+        StoreArchiveRequest {
+            id: id.into(),
+            terrain: terrain.into(),
+            algorithm: "map-elites".into(),
+            seed: 1,
+            evaluations: 1,
+            episode_s: 2.0,
+            archive_json: json.into(),
+        }
+    }
+
+    #[tokio::test]
+    async fn bad_store_requests_change_nothing() {
+        let dir = std::env::temp_dir().join(format!("vsr-rep-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (store, _) = Store::open(&dir).expect("store");
+        let state = Mutex::new(Repertoire::new(store));
+        let cfg = engine::eval_config(2.0);
+        let mut a = engine::new_archive(&cfg).expect("archive");
+        a.add(&[0.5; 5], 1.25, &[0.3, 0.01], 1).expect("add");
+        let json = a.to_json();
+        let ok = store_archive(&state, req("good", "flat", &json)).await;
+        assert!(ok.ok, "{}", ok.message);
+        assert_eq!(ok.summary.best_fitness, 1.25);
+        for (r, needle) in [
+            (req("../evil", "flat", &json), "bad archive id"),
+            (req("x", "lava", &json), "lava"),
+            (req("x", "flat", "{ nope"), "archive_json"),
+            (
+                StoreArchiveRequest {
+                    episode_s: f64::NAN,
+                    ..req("x", "flat", &json)
+                },
+                "duration",
+            ),
+            (
+                StoreArchiveRequest {
+                    algorithm: "guess".into(),
+                    ..req("x", "flat", &json)
+                },
+                "guess",
+            ),
+        ] {
+            let r = store_archive(&state, r).await;
+            assert!(!r.ok && r.message.contains(needle), "{}", r.message);
+        }
+        let l = list_archives(&state).await;
+        assert_eq!(l.archives.len(), 1);
+        let g = get_archive(&state, "good").await;
+        assert!(g.ok && g.elites.len() == 1 && g.elites[0].fitness == 1.25);
+        assert!(!get_archive(&state, "x").await.ok);
+        let files = std::fs::read_dir(&dir).expect("dir").count();
+        assert_eq!(files, 1, "only the good archive is on disk");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

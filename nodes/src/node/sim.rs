@@ -162,6 +162,9 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
     }));
 
     let lg = Arc::clone(&logger);
+    // Batches run one at a time (each already uses every core through rayon); the others wait
+    // here instead of piling up blocking threads.
+    let eval_slots = Arc::new(tokio::sync::Semaphore::new(1));
     let eval_task = tokio::spawn(serve(
         Arc::new(eval_srv),
         eval_bad,
@@ -170,6 +173,7 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
         EvaluateResponse::failure,
         move |req: EvaluateRequest| {
             let lg = Arc::clone(&lg);
+            let slots = Arc::clone(&eval_slots);
             async move {
                 match engine::validate_evaluate(&req, episode_s, max_batch) {
                     Err(m) => {
@@ -181,6 +185,9 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
                         let t = job.terrain.name().to_string();
                         let d = job.cfg.duration_s;
                         let t0 = Instant::now();
+                        let Ok(_slot) = slots.acquire_owned().await else {
+                            return EvaluateResponse::failure("node shutting down".into());
+                        };
                         match tokio::task::spawn_blocking(move || engine::run_eval_job(&job)).await
                         {
                             Ok(results) => {

@@ -142,8 +142,6 @@ mod tests {
         assert!(m.contains("no such file"), "{m}");
         let m = err(&["frobnicate"]);
         assert!(m.starts_with("bag: "), "{m}");
-        for m in [m] {
-            assert!(!m.contains('\n'), "{m}");
-        }
+        assert!(!m.contains('\n'), "{m}");
     }
 }

@@ -30,13 +30,24 @@ pub struct PlayArgs {
     /// Bag directory (or .mcap file).
     pub bag: PathBuf,
     /// Speed factor (2 = twice as fast).
-    #[arg(long, short = 'r', default_value_t = 1.0)]
+    #[arg(
+        long,
+        short = 'r',
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     pub rate: f64,
     /// Play again and again until interrupted.
     #[arg(long, short = 'l', name = "loop")]
     pub loop_: bool,
     /// Publish /clock with the bag time, at HZ (default 40).
-    #[arg(long, num_args = 0..=1, default_missing_value = "40", value_name = "HZ")]
+    #[arg(
+        long,
+        num_args = 0..=1,
+        default_missing_value = "40",
+        value_name = "HZ",
+        allow_negative_numbers = true
+    )]
     pub clock: Option<f64>,
     /// Play only these topics (or services).
     #[arg(long, num_args = 1..)]
@@ -45,7 +56,7 @@ pub struct PlayArgs {
     #[arg(long)]
     pub services: bool,
     /// Seconds to wait after creating the publishers (discovery), before the first message.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub delay: f64,
 }
 
@@ -75,10 +86,16 @@ fn dds_qos(c: &ChannelInfo) -> QosPolicies {
         q.history = History::KeepLast;
         q.depth = 10;
     }
-    if !matches!(q.reliability, Reliability::Reliable | Reliability::BestEffort) {
+    if !matches!(
+        q.reliability,
+        Reliability::Reliable | Reliability::BestEffort
+    ) {
         q.reliability = Reliability::Reliable;
     }
-    if !matches!(q.durability, Durability::Volatile | Durability::TransientLocal) {
+    if !matches!(
+        q.durability,
+        Durability::Volatile | Durability::TransientLocal
+    ) {
         q.durability = Durability::Volatile;
     }
     QosPolicies::from(ros2_client::QosProfile::from(&q))
@@ -91,7 +108,10 @@ fn runtime(e: impl std::fmt::Display) -> CliError {
 /// Plays `args.bag`; bag and option problems are [`CliError::Input`].
 pub fn play(args: &PlayArgs, ros_argv: &[String]) -> Result<PlaySummary, CliError> {
     if !(args.delay.is_finite() && args.delay >= 0.0) {
-        return Err(CliError::input(format!("--delay {}: must be >= 0", args.delay)));
+        return Err(CliError::input(format!(
+            "--delay {}: must be >= 0",
+            args.delay
+        )));
     }
     let reader = BagReader::open(&args.bag).map_err(CliError::input)?;
     let messages = reader.messages().map_err(CliError::input)?;
@@ -184,7 +204,9 @@ async fn play_async(
             let topic = dp
                 .create_topic(
                     "rt/clock".to_string(),
-                    vsr_msgs::dds_type_name(<vsr_msgs::rosgraph_msgs::Clock as vsr_msgs::RosInterface>::TYPE),
+                    vsr_msgs::dds_type_name(
+                        <vsr_msgs::rosgraph_msgs::Clock as vsr_msgs::RosInterface>::TYPE,
+                    ),
                     &q,
                     TopicKind::NoKey,
                 )
@@ -202,9 +224,12 @@ async fn play_async(
     let delay = Duration::from_secs_f64(args.delay);
     let t_wait = Instant::now();
     for r in replayers.values() {
-        let left = delay.max(Duration::from_secs(5)).saturating_sub(t_wait.elapsed());
+        let left = delay
+            .max(Duration::from_secs(5))
+            .saturating_sub(t_wait.elapsed());
         if !r.wait(&rn, left).await {
-            rn.logger.warn("a replayed service has no server (yet); requests may be lost".to_string());
+            rn.logger
+                .warn("a replayed service has no server (yet); requests may be lost");
         }
     }
     tokio::select! {
@@ -228,7 +253,8 @@ async fn play_async(
                     };
                     if let Err(e) = check_le(&msg.data) {
                         if !warned_be {
-                            rn.logger.warn(format!("{}: {e}; skipped", msg.channel.topic));
+                            rn.logger
+                                .warn(format!("{}: {e}; skipped", msg.channel.topic));
                             warned_be = true;
                         }
                         continue;
@@ -249,17 +275,17 @@ async fn play_async(
                 }
                 PlayItem::Clock { time, .. } => {
                     if let Some(w) = &clock_writer {
-                        let data = vsr_msgs::cdr::encode(&vsr_msgs::rosgraph_msgs::Clock {
-                            clock: *time,
-                        })
-                        .map_err(runtime)?;
+                        let data =
+                            vsr_msgs::cdr::encode(&vsr_msgs::rosgraph_msgs::Clock { clock: *time })
+                                .map_err(runtime)?;
                         if w.write(RawCdr { data }, None).is_ok() {
                             summary.clock_ticks += 1;
                         }
                     }
                 }
                 PlayItem::ServiceRequest { msg, .. } => {
-                    let Some(r) = msg.channel.service.as_ref().and_then(|s| replayers.get(s)) else {
+                    let Some(r) = msg.channel.service.as_ref().and_then(|s| replayers.get(s))
+                    else {
                         continue;
                     };
                     match r.send(msg, Duration::from_secs(30)) {
@@ -278,7 +304,7 @@ async fn play_async(
         }
     }
     for w in writers.values() {
-        let _ = w.wait_for_acknowledgments(rustdds::Duration::from_secs(2));
+        let _ = w.wait_for_acknowledgments(Duration::from_secs(2));
     }
     for h in calls {
         let answered = tokio::select! {

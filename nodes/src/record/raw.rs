@@ -1,8 +1,6 @@
 //! Raw CDR samples for RustDDS readers and writers: the bytes pass through undecoded.
 
-use ros2_client::dds::rustdds::{
-    bytes::Bytes, no_key, RepresentationIdentifier, Timestamp,
-};
+use ros2_client::dds::rustdds::{bytes::Bytes, no_key, RepresentationIdentifier, Timestamp};
 
 /// One sample as rosbag2 stores it: the 4-byte encapsulation header, then the CDR body.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -36,7 +36,10 @@ use super::types::{known_topics, ros_type_of_dds, service_kind_of, ServiceKind};
 
 /// Options of `vsr record` (after any `--ros-args … --`).
 #[derive(Debug, Clone, Parser)]
-#[command(name = "record", about = "Record every topic and service call of the suite")]
+#[command(
+    name = "record",
+    about = "Record every topic and service call of the suite"
+)]
 pub struct RecordArgs {
     /// Bag directory (must be new or empty); default `bags/<UTC timestamp>`.
     #[arg(long, short = 'o')]
@@ -70,6 +73,8 @@ pub struct RecordSummary {
     pub topics: BTreeMap<String, u64>,
     /// Messages lost on the wire: gaps in the publishers' sequence numbers.
     pub gaps: u64,
+    /// The gaps per topic (topics without gaps left out).
+    pub gaps_by_topic: BTreeMap<String, u64>,
     /// Messages that could not be written.
     pub write_errors: u64,
     /// Why it stopped.
@@ -126,7 +131,7 @@ struct Recorder {
     subscribed: Mutex<HashSet<String>>,
     tasks: Mutex<Vec<tokio::task::JoinHandle<()>>>,
     stop: Shutdown,
-    gaps: AtomicU64,
+    gaps: Mutex<BTreeMap<String, u64>>,
     write_errors: AtomicU64,
 }
 
@@ -177,7 +182,12 @@ fn reader_qos(reliable: bool, transient_local: bool) -> QosPolicies {
 
 impl Recorder {
     /// Subscribes to `t` unless already subscribed; `qos` = what its publishers use.
-    fn subscribe(self: &Arc<Self>, t: Topic, reliable: bool, transient_local: bool) -> anyhow::Result<()> {
+    fn subscribe(
+        self: &Arc<Self>,
+        t: Topic,
+        reliable: bool,
+        transient_local: bool,
+    ) -> anyhow::Result<()> {
         if !self
             .subscribed
             .lock()
@@ -204,7 +214,11 @@ impl Recorder {
             "recording {} ({}{})",
             t.topic,
             t.ros_type,
-            if reliable { ", reliable" } else { ", best effort" }
+            if reliable {
+                ", reliable"
+            } else {
+                ", best effort"
+            }
         );
         let me = Arc::clone(self);
         let handle = tokio::spawn(async move {
@@ -229,7 +243,11 @@ impl Recorder {
                 let seq = i64::from(dcc.sequence_number);
                 if let Some(prev) = last_seq.insert(dcc.writer_guid, seq) {
                     if seq > prev + 1 {
-                        me.gaps.fetch_add((seq - prev - 1) as u64, Ordering::Relaxed);
+                        *me.gaps
+                            .lock()
+                            .unwrap_or_else(|e| e.into_inner())
+                            .entry(t.topic.clone())
+                            .or_default() += (seq - prev - 1) as u64;
                     }
                 }
                 let publish_time = dcc
@@ -372,7 +390,12 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
     };
     let (rn, rest) = RosNode::start(&spec, &argv)?;
     let args = RecordArgs::try_parse_from(std::iter::once("record".to_string()).chain(rest))
-        .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad arguments")))?;
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "{}",
+                e.to_string().lines().next().unwrap_or("bad arguments")
+            )
+        })?;
     if let Some(d) = args.duration {
         anyhow::ensure!(d.is_finite() && d > 0.0, "--duration {d}: must be > 0");
     }
@@ -391,7 +414,8 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
         ..BagWriterOptions::default()
     };
     let writer = Arc::new(
-        BagWriter::create(&dir, opts).with_context(|| format!("cannot create bag {}", dir.display()))?,
+        BagWriter::create(&dir, opts)
+            .with_context(|| format!("cannot create bag {}", dir.display()))?,
     );
     let participant = rn.context.domain_participant();
     let subscriber = participant
@@ -405,7 +429,7 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
         subscribed: Mutex::new(HashSet::new()),
         tasks: Mutex::new(Vec::new()),
         stop: stop.clone(),
-        gaps: AtomicU64::new(0),
+        gaps: Mutex::new(BTreeMap::new()),
         write_errors: AtomicU64::new(0),
     });
     let t0 = Instant::now();
@@ -454,7 +478,7 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
     for t in tasks {
         let _ = t.await;
     }
-    let gaps = rec.gaps.load(Ordering::Relaxed);
+    let gaps_by_topic = std::mem::take(&mut *rec.gaps.lock().unwrap_or_else(|e| e.into_inner()));
     let write_errors = rec.write_errors.load(Ordering::Relaxed);
     drop(rec);
     let writer = Arc::try_unwrap(writer)
@@ -470,7 +494,8 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
             .iter()
             .map(|t| (t.topic.clone(), t.messages))
             .collect(),
-        gaps,
+        gaps: gaps_by_topic.values().sum(),
+        gaps_by_topic,
         write_errors,
         stop: format!("{reason:?}"),
     };

@@ -40,11 +40,7 @@ pub fn known_topics() -> Vec<KnownTopic> {
             vsr_msgs::visualization_msgs::MarkerArray::TYPE,
             qos::ros_default(),
         ),
-        t(
-            "/clock",
-            vsr_msgs::rosgraph_msgs::Clock::TYPE,
-            qos::clock(),
-        ),
+        t("/clock", vsr_msgs::rosgraph_msgs::Clock::TYPE, qos::clock()),
         t("/vsr/gait", vsr_msgs::Gait::TYPE, qos::latched()),
         t(
             "/vsr/terrain",
@@ -80,8 +76,11 @@ pub trait ServiceKind: Send + Sync {
 pub trait Replayer: Send + Sync {
     /// Decodes the request of a recorded request event and sends it; the response is awaited
     /// in a task (at most `timeout`); returns that task, which yields whether a reply came.
-    fn send(&self, event: &BagMessage, timeout: Duration)
-        -> anyhow::Result<tokio::task::JoinHandle<bool>>;
+    fn send(
+        &self,
+        event: &BagMessage,
+        timeout: Duration,
+    ) -> anyhow::Result<tokio::task::JoinHandle<bool>>;
     /// Waits until the server is there (at most `timeout`).
     fn wait(
         &self,
@@ -98,9 +97,8 @@ struct ServiceReplayer<S: RosService> {
 }
 
 fn split(ros_type: &str) -> (&str, &str) {
-    let mut it = ros_type.split('/');
-    let pkg = it.next().unwrap_or_default();
-    let name = it.last().unwrap_or_default();
+    let pkg = ros_type.split('/').next().unwrap_or_default();
+    let name = ros_type.rsplit('/').next().unwrap_or_default();
     (pkg, name)
 }
 
@@ -144,11 +142,10 @@ where
         let ev: ServiceEvent<S::Request, S::Response> = event
             .decode()
             .with_context(|| format!("{}: undecodable service event", event.channel.topic))?;
-        let req = ev
-            .request
-            .into_iter()
-            .next()
-            .with_context(|| format!("{}: request event without request", event.channel.topic))?;
+        let req =
+            ev.request.into_iter().next().with_context(|| {
+                format!("{}: request event without request", event.channel.topic)
+            })?;
         let client = Arc::clone(&self.client);
         let service = self.service.clone();
         Ok(tokio::spawn(async move {
@@ -233,7 +230,11 @@ mod tests {
         assert!(service_kind_of("vsr_msgs/srv/GetGait_Event").is_some());
         assert!(service_kind_of("vsr_msgs::srv::dds_::Evaluate_Request_").is_none());
         for t in known_topics() {
-            assert!(vsr_msgs::definition_of(t.ros_type).is_ok(), "{}", t.ros_type);
+            assert!(
+                vsr_msgs::definition_of(t.ros_type).is_ok(),
+                "{}",
+                t.ros_type
+            );
         }
     }
 }

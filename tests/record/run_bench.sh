@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Recorder throughput: a sim node publishing robot state (and markers, /clock) at full rate
+# (publish_hz 1000, the node's maximum) for DURATION s (default 10); prints messages/s and MB/s
+# from the recorder's summary and fails on any dropped robot_state (sequence-number gap) or write
+# error. Usage: run_bench.sh BIN_DIR [DURATION]
+set -euo pipefail
+if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then exec "$(dirname "$0")/../interop/in_netns.sh" "$0" "$@"; fi
+source "$(dirname "$0")/../interop/common.sh"
+source "$(dirname "$0")/lib.sh"
+BIN="$1"
+DUR="${2:-10}"
+need_python json
+start_node sim 120 "$BIN/sim_node" --id 0 --ros-args -p publish_hz:=1000.0
+SIM=$LAST_PID
+sleep 1
+start_node rec 120 "$BIN/recorder" --out "$WORK/bag" --duration "$DUR" --no-discovery
+REC_PID=$LAST_PID
+rc=0
+wait "$REC_PID" || { echo "FAIL recorder exit code"; rc=1; }
+stop_node "$SIM" || true
+S="$(summary_of rec)"
+"$VSR_PYTHON" - "$S" <<'PY' || rc=1
+import json, sys
+s = json.loads(sys.argv[1])
+secs = s["seconds"]
+n, b = s["messages"], s["bytes"]
+rs = s["topics"].get("/vsr/robot_state", 0)
+print(f"BENCH recorder: {n} messages in {secs:.2f} s = {n / secs:.0f} msg/s, {b / secs / 1e6:.2f} MB/s "
+      f"(robot_state {rs / secs:.0f} msg/s); gaps {s['gaps_by_topic']}, write errors {s['write_errors']}")
+ok = rs > 0 and s["gaps_by_topic"].get("/vsr/robot_state", 0) == 0 and s["write_errors"] == 0
+print(("PASS" if ok else "FAIL") + " bench-zero-drops: robot_state recorded without sequence gaps")
+sys.exit(0 if ok else 1)
+PY
+exit $rc
