@@ -25,6 +25,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/ListArchives.srv"
   "srv/GetArchive.srv"
   "srv/RunGait.srv"
+  "srv/StoreArchive.srv"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -144,6 +144,10 @@ const SERVICES: &[(&str, &str)] = &[
         include_str!("../srv/GetArchive.srv"),
     ),
     ("vsr_msgs/srv/RunGait", include_str!("../srv/RunGait.srv")),
+    (
+        "vsr_msgs/srv/StoreArchive",
+        include_str!("../srv/StoreArchive.srv"),
+    ),
 ];
 
 /// Every fully qualified message type this crate embeds (messages, and for each service its

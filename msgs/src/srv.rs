@@ -154,3 +154,36 @@ crate::ros_service!(
     /// `vsr_msgs/srv/RunGait`: run a gait live on a sim node.
     RunGait, RunGaitRequest, RunGaitResponse, "vsr_msgs/srv/RunGait"
 );
+
+/// Request of `vsr_msgs/srv/StoreArchive`: a finished archive (optimiser → repertoire).
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct StoreArchiveRequest {
+    /// Archive id (file-name safe).
+    pub id: String,
+    /// Canonical training terrain name.
+    pub terrain: String,
+    /// Algorithm (`map-elites`, `cma-es`, `cma-me`).
+    pub algorithm: String,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Evaluations spent.
+    pub evaluations: u64,
+    /// Episode length, s.
+    pub episode_s: f64,
+    /// The archive as `optim::GridArchive` JSON.
+    pub archive_json: String,
+}
+/// Response of `vsr_msgs/srv/StoreArchive`.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct StoreArchiveResponse {
+    /// Success.
+    pub ok: bool,
+    /// Error or status.
+    pub message: String,
+    /// Summary of the stored archive.
+    pub summary: ArchiveSummary,
+}
+crate::ros_service!(
+    /// `vsr_msgs/srv/StoreArchive`: the optimiser hands a finished archive to the repertoire.
+    StoreArchive, StoreArchiveRequest, StoreArchiveResponse, "vsr_msgs/srv/StoreArchive"
+);

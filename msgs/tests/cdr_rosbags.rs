@@ -281,6 +281,20 @@ fn samples() -> Vec<Value> {
         ok: false,
         message: "unknown terrain \"ice\"".into(),
     };
+    let sa_req = StoreArchiveRequest {
+        id: "flat-map-elites-42".into(),
+        terrain: "flat".into(),
+        algorithm: "map-elites".into(),
+        seed: 42,
+        evaluations: 2000,
+        episode_s: 25.0,
+        archive_json: "{\"format_version\":1}".into(),
+    };
+    let sa_resp = StoreArchiveResponse {
+        ok: true,
+        message: "stored".into(),
+        summary: summary(),
+    };
 
     vec![
         entry(&gait()),
@@ -363,6 +377,9 @@ fn samples() -> Vec<Value> {
         event::<ListArchives>(Some(ListArchivesRequest::default()), None),
         event::<GetArchive>(None, Some(ga_resp.clone())),
         event::<RunGait>(Some(rg_req.clone()), None),
+        entry(&sa_req),
+        entry(&sa_resp),
+        event::<StoreArchive>(Some(sa_req.clone()), Some(sa_resp.clone())),
     ]
 }
 

@@ -25,7 +25,7 @@ fn cmake_lists_every_interface_file() {
     let msgs = files("msg", ".msg");
     let srvs = files("srv", ".srv");
     assert_eq!(msgs.len(), 8, "{msgs:?}");
-    assert_eq!(srvs.len(), 6, "{srvs:?}");
+    assert_eq!(srvs.len(), 7, "{srvs:?}");
     for f in &msgs {
         assert!(
             cmake.contains(&format!("\"msg/{f}\"")),

@@ -25,7 +25,7 @@ timeout 90 "$VSR_PYTHON" "$REC/peer_record.py" listen "$WORK/got.json" 60 3 > "$
 LISTEN=$!
 PIDS+=("$LISTEN")
 wait_file "$WORK/got.json.ready" 30
-start_node play 60 "$BIN/recorder" bag play "$WORK/bag" --delay 3 --clock
+start_node play 60 "$BIN/recorder" bag play "$WORK/bag" --delay 1 --wait-for-subscribers --clock
 PLAY=$LAST_PID
 wait "$PLAY" || { echo "FAIL player exit code"; rc=1; }
 echo "INFO player: $(grep '^{' "$WORK/play.out" | tail -n 1)"

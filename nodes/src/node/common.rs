@@ -6,10 +6,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use ros2_client::{Client, Message, Name, Node, ServiceMapping, ServiceTypeName};
-use serde::{Deserialize, Serialize};
 use tokio::sync::Mutex;
 use vsr_msgs::{
-    ArchiveSummary, EvaluateRequest, EvaluateResponse, Gait, GetArchiveResponse, GetGaitResponse,
+    EvaluateRequest, EvaluateResponse, Gait, GetArchiveResponse, GetGaitResponse,
     ListArchivesResponse, OptimiseResponse, RunGaitResponse,
 };
 use vsr_ros::{graph, qos, Shutdown};
@@ -46,51 +45,7 @@ impl Failure for RunGaitResponse {
     }
 }
 
-/// Request of `vsr_msgs/srv/StoreArchive` (optimiser → repertoire): a finished archive.
-///
-/// ```text
-/// string id
-/// string terrain
-/// string algorithm
-/// uint64 seed
-/// uint64 evaluations
-/// float64 episode_s
-/// string archive_json
-/// ---
-/// bool ok
-/// string message
-/// ArchiveSummary summary
-/// ```
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub struct StoreArchiveRequest {
-    /// Archive id (file-name safe).
-    pub id: String,
-    /// Canonical training terrain name.
-    pub terrain: String,
-    /// Algorithm.
-    pub algorithm: String,
-    /// Seed.
-    pub seed: u64,
-    /// Evaluations spent.
-    pub evaluations: u64,
-    /// Episode length, s.
-    pub episode_s: f64,
-    /// `optim::GridArchive::to_json`.
-    pub archive_json: String,
-}
-impl Message for StoreArchiveRequest {}
-
-/// Response of `vsr_msgs/srv/StoreArchive`.
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub struct StoreArchiveResponse {
-    /// Success.
-    pub ok: bool,
-    /// Error or status.
-    pub message: String,
-    /// Summary of the stored archive.
-    pub summary: ArchiveSummary,
-}
-impl Message for StoreArchiveResponse {}
+pub use vsr_msgs::{StoreArchiveRequest, StoreArchiveResponse};
 
 /// Service names of the suite.
 pub mod names {
@@ -122,24 +77,77 @@ pub mod names {
 
 type EvalClient = Client<EvaluateRequest, EvaluateResponse>;
 
+/// How long a sim node that failed or timed out is skipped (doubled on every further failure).
+const SUSPECT_BASE: Duration = Duration::from_secs(10);
+/// The longest a failed sim node is skipped.
+const SUSPECT_MAX: Duration = Duration::from_secs(120);
+/// How often an evaluation in flight looks at the graph (nodes that left, nodes that joined).
+const GRAPH_POLL: Duration = Duration::from_millis(300);
+
+/// Cuts `n` evaluations into contiguous chunks for `nodes` workers: about four chunks per node
+/// (so a lost node costs little and a fast node takes more), at least one gait each.
+pub fn chunk_ranges(n: usize, nodes: usize) -> Vec<std::ops::Range<usize>> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let want = (nodes.max(1) * 4).min(n);
+    let size = n.div_ceil(want);
+    (0..n)
+        .step_by(size)
+        .map(|s| s..(s + size).min(n))
+        .collect()
+}
+
+/// A sim node that failed: skipped until `until` while others are available.
+#[derive(Clone, Copy)]
+struct Suspect {
+    until: tokio::time::Instant,
+    backoff: Duration,
+}
+
 /// Spreads evaluation batches over the sim nodes found on the graph (or evaluates in-process).
 ///
 /// Results never depend on which node evaluated what: every evaluation is a pure function of
-/// (genes, terrain, episode length), the batch is cut into contiguous chunks, and the answers are
-/// put back by index. A chunk whose node fails or times out is re-sent to the next node; a result
-/// is used exactly once.
+/// (genes, terrain, episode length), the batch is cut into contiguous chunks that idle nodes take
+/// from a queue (one request in flight per node), and the answers are put back by index. A chunk
+/// whose node fails, times out (`chunk_timeout` + `per_gait_timeout` × gaits) or leaves the graph
+/// goes back to the queue for the other nodes; a chunk's result is accepted once, so no
+/// evaluation is lost or counted twice. A failed node is skipped for a while (backoff), and nodes
+/// that join while a batch runs take work at once.
 pub struct SimPool {
     node: Arc<Mutex<Node>>,
     context: ros2_client::Context,
     mapping: ServiceMapping,
     clients: Mutex<BTreeMap<String, Arc<EvalClient>>>,
+    suspects: Mutex<BTreeMap<String, Suspect>>,
+    stats: Mutex<PoolStats>,
     /// Evaluate in-process instead of through sim nodes.
     pub in_process: bool,
-    /// Timeout of one chunk.
+    /// Fixed part of the timeout of one chunk.
     pub chunk_timeout: Duration,
+    /// Allowance per gait of a chunk, added to `chunk_timeout`.
+    pub per_gait_timeout: Duration,
     /// How long to wait for a first sim node.
     pub discover_timeout: Duration,
     shutdown: Shutdown,
+}
+
+/// What a pool has done so far (for logs and tests).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PoolStats {
+    /// Gaits evaluated per sim node (accepted results only).
+    pub per_node: BTreeMap<String, u64>,
+    /// Chunks re-queued after a failure, a timeout or a node leaving.
+    pub resent_chunks: u64,
+}
+
+/// How one chunk request ended.
+enum ChunkEnd {
+    Done(Vec<vsr_msgs::Evaluation>),
+    /// The node answered `ok = false`: the request itself is bad (not retried).
+    Refused(String),
+    /// Timeout, transport error, wrong answer, or the node left the graph.
+    Failed(String),
 }
 
 impl SimPool {
@@ -156,8 +164,11 @@ impl SimPool {
             context,
             mapping,
             clients: Mutex::new(BTreeMap::new()),
+            suspects: Mutex::new(BTreeMap::new()),
+            stats: Mutex::new(PoolStats::default()),
             in_process,
-            chunk_timeout: Duration::from_secs(120),
+            chunk_timeout: Duration::from_secs(5),
+            per_gait_timeout: Duration::from_secs(2),
             discover_timeout: Duration::from_secs(20),
             shutdown,
         }
@@ -166,6 +177,11 @@ impl SimPool {
     /// The DDS context.
     pub fn context(&self) -> &ros2_client::Context {
         &self.context
+    }
+
+    /// Work done so far.
+    pub async fn stats(&self) -> PoolStats {
+        self.stats.lock().await.clone()
     }
 
     /// Sim node evaluate services currently on the graph.
@@ -221,19 +237,40 @@ impl SimPool {
             .collect()
     }
 
-    /// Evaluates `genes` on `terrain` for `duration_s` seconds; one result per gene vector.
-    pub async fn evaluate(
-        &self,
-        terrain: &str,
-        duration_s: f64,
-        genes: &[Vec<f64>],
-    ) -> Result<Vec<vsr_msgs::Evaluation>, String> {
-        if genes.is_empty() {
-            return Ok(Vec::new());
+    /// The ready nodes to give work to: the ones not suspected, or, if every node is suspected,
+    /// all of them (a suspect may have recovered; there is nobody else).
+    async fn usable(&self, ready: &[(String, Arc<EvalClient>)]) -> Vec<(String, Arc<EvalClient>)> {
+        let now = tokio::time::Instant::now();
+        let suspects = self.suspects.lock().await;
+        let fine: Vec<_> = ready
+            .iter()
+            .filter(|(n, _)| suspects.get(n).is_none_or(|s| s.until <= now))
+            .cloned()
+            .collect();
+        if fine.is_empty() {
+            ready.to_vec()
+        } else {
+            fine
         }
-        if self.in_process {
-            return evaluate_in_process(terrain, duration_s, genes).await;
-        }
+    }
+
+    async fn suspect(&self, name: &str) {
+        let mut s = self.suspects.lock().await;
+        let backoff = s
+            .get(name)
+            .map(|p| (p.backoff * 2).min(SUSPECT_MAX))
+            .unwrap_or(SUSPECT_BASE);
+        s.insert(
+            name.to_string(),
+            Suspect {
+                until: tokio::time::Instant::now() + backoff,
+                backoff,
+            },
+        );
+    }
+
+    /// Waits (up to `discover_timeout`) until at least one sim node is ready.
+    async fn wait_for_nodes(&self) -> Result<Vec<(String, Arc<EvalClient>)>, String> {
         let mut pool = self.refresh().await;
         let deadline = tokio::time::Instant::now() + self.discover_timeout;
         while pool.is_empty() {
@@ -249,23 +286,49 @@ impl SimPool {
             tokio::time::sleep(Duration::from_millis(250)).await;
             pool = self.refresh().await;
         }
-        let k = pool.len().min(genes.len());
-        let chunk = genes.len().div_ceil(k);
-        let chunks: Vec<(usize, Vec<Vec<f64>>)> = genes
-            .chunks(chunk)
-            .enumerate()
-            .map(|(i, c)| (i * chunk, c.to_vec()))
-            .collect();
+        Ok(pool)
+    }
+
+    /// Evaluates `genes` on `terrain` for `duration_s` seconds; one result per gene vector, in
+    /// order.
+    pub async fn evaluate(
+        &self,
+        terrain: &str,
+        duration_s: f64,
+        genes: &[Vec<f64>],
+    ) -> Result<Vec<vsr_msgs::Evaluation>, String> {
+        use futures::stream::{FuturesUnordered, StreamExt};
+        use std::collections::{HashMap, VecDeque};
+
+        if genes.is_empty() {
+            return Ok(Vec::new());
+        }
+        if self.in_process {
+            return evaluate_in_process(terrain, duration_s, genes).await;
+        }
+        let mut ready = self.wait_for_nodes().await?;
+        let ranges = chunk_ranges(genes.len(), ready.len());
+        let mut queue: VecDeque<usize> = (0..ranges.len()).collect();
         let mut results: Vec<Option<vsr_msgs::Evaluation>> = vec![None; genes.len()];
-        let tasks = chunks.into_iter().enumerate().map(|(ci, (start, part))| {
-            let pool = pool.clone();
-            let terrain = terrain.to_string();
-            let timeout = self.chunk_timeout;
-            async move {
+        let mut remaining = ranges.len();
+        let mut inflight = FuturesUnordered::new();
+        // node → (chunk, abort handle) of its request in flight.
+        let mut busy: HashMap<String, (usize, futures::future::AbortHandle)> = HashMap::new();
+        let mut idle_since: Option<tokio::time::Instant> = None;
+        while remaining > 0 {
+            if self.shutdown.is_triggered() {
+                return Err("shutting down".into());
+            }
+            for (name, client) in self.usable(&ready).await {
+                if busy.contains_key(&name) {
+                    continue;
+                }
+                let Some(ci) = queue.pop_front() else { break };
+                let range = ranges[ci].clone();
                 let req = EvaluateRequest {
-                    terrain,
+                    terrain: terrain.to_string(),
                     duration: duration_s,
-                    gaits: part
+                    gaits: genes[range.clone()]
                         .iter()
                         .map(|g| Gait {
                             genes: g.clone(),
@@ -273,32 +336,81 @@ impl SimPool {
                         })
                         .collect(),
                 };
-                let mut last_err = String::new();
-                for attempt in 0..pool.len() {
-                    let (name, client) = &pool[(ci + attempt) % pool.len()];
-                    match vsr_ros::client::call(client.as_ref(), name, req.clone(), timeout).await {
-                        Ok(r) if r.ok && r.results.len() == part.len() => {
-                            return Ok((start, r.results));
-                        }
-                        Ok(r) if !r.ok => return Err(format!("{name}: {}", r.message)),
-                        Ok(r) => {
-                            last_err = format!(
-                                "{name}: {} results for {} gaits",
-                                r.results.len(),
-                                part.len()
-                            )
-                        }
-                        Err(e) => last_err = e.to_string(),
+                let timeout = self.chunk_timeout + self.per_gait_timeout * range.len() as u32;
+                let (abort, reg) = futures::future::AbortHandle::new_pair();
+                busy.insert(name.clone(), (ci, abort));
+                let tag = name.clone();
+                let call = async move {
+                    let n = range.len();
+                    match vsr_ros::client::call(client.as_ref(), &name, req, timeout).await {
+                        Ok(r) if r.ok && r.results.len() == n => ChunkEnd::Done(r.results),
+                        Ok(r) if !r.ok => ChunkEnd::Refused(format!("{name}: {}", r.message)),
+                        Ok(r) => ChunkEnd::Failed(format!(
+                            "{name}: {} results for {n} gaits",
+                            r.results.len()
+                        )),
+                        Err(e) => ChunkEnd::Failed(e.to_string()),
                     }
-                    tracing::warn!("chunk at {start} failed ({last_err}); re-sending elsewhere");
-                }
-                Err(last_err)
+                };
+                inflight.push(async move {
+                    let end = futures::future::Abortable::new(call, reg)
+                        .await
+                        .unwrap_or_else(|_| ChunkEnd::Failed("left the graph".into()));
+                    (tag, ci, end)
+                });
             }
-        });
-        for r in futures::future::join_all(tasks).await {
-            let (start, part) = r?;
-            for (i, e) in part.into_iter().enumerate() {
-                results[start + i] = Some(e);
+            if inflight.is_empty() {
+                // Work is queued but no node can take it: wait for one to (re)appear.
+                let since = *idle_since.get_or_insert_with(tokio::time::Instant::now);
+                if since.elapsed() > self.discover_timeout {
+                    return Err(format!(
+                        "{} of {} evaluations not done: no sim node answered within {:?}",
+                        queue.iter().map(|&c| ranges[c].len()).sum::<usize>(),
+                        genes.len(),
+                        self.discover_timeout
+                    ));
+                }
+                tokio::time::sleep(Duration::from_millis(250)).await;
+                ready = self.refresh().await;
+                continue;
+            }
+            idle_since = None;
+            tokio::select! {
+                Some((name, ci, end)) = inflight.next() => {
+                    busy.remove(&name);
+                    match end {
+                        ChunkEnd::Done(part) => {
+                            let range = ranges[ci].clone();
+                            let n = part.len() as u64;
+                            for (i, e) in range.zip(part) {
+                                results[i] = Some(e);
+                            }
+                            remaining -= 1;
+                            *self.stats.lock().await.per_node.entry(name.clone()).or_default() += n;
+                            self.suspects.lock().await.remove(&name);
+                        }
+                        ChunkEnd::Refused(m) => return Err(m),
+                        ChunkEnd::Failed(m) => {
+                            tracing::warn!(
+                                "{name}: chunk {}..{} failed ({m}); re-sending it to the others",
+                                ranges[ci].start,
+                                ranges[ci].end
+                            );
+                            self.stats.lock().await.resent_chunks += 1;
+                            self.suspect(&name).await;
+                            queue.push_front(ci);
+                        }
+                    }
+                }
+                _ = tokio::time::sleep(GRAPH_POLL) => {
+                    let on_graph = self.discovered();
+                    for (name, (_, abort)) in &busy {
+                        if !on_graph.contains(name) {
+                            abort.abort();
+                        }
+                    }
+                    ready = self.refresh().await;
+                }
             }
         }
         results

@@ -9,7 +9,9 @@
 //! repertoire node through `/vsr/repertoire/store_archive`.
 //!
 //! Parameters: `in_process` (false), `episode_s` (25), `max_budget` (100000), `queue_limit` (16),
-//! `eval_timeout_s` (120), `discover_timeout_s` (20), `store_timeout_s` (30), `service_mapping`.
+//! `eval_timeout_s` (5) and `eval_timeout_per_gait_s` (2): a sim node that does not answer a chunk
+//! of n gaits within `eval_timeout_s + n × eval_timeout_per_gait_s` loses it to the others;
+//! `discover_timeout_s` (20), `store_timeout_s` (30), `service_mapping`.
 
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -21,7 +23,7 @@ use vsr_msgs::{OptimisationProgress, OptimiseRequest, OptimiseResponse};
 use vsr_ros::{log::RosLogger, qos, serve, shutdown, NodeSpec, RosNode, Shutdown};
 
 use super::common::{
-    names, wait_service, Failure, SimPool, StoreArchiveRequest, StoreArchiveResponse,
+    names, wait_service, Failure, PoolStats, SimPool, StoreArchiveRequest, StoreArchiveResponse,
 };
 use super::engine::{self, OptimSpec};
 use super::store::slug;
@@ -70,7 +72,8 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
             ("episode_s".into(), ParameterValue::Double(25.0)),
             ("max_budget".into(), ParameterValue::Integer(100_000)),
             ("queue_limit".into(), ParameterValue::Integer(16)),
-            ("eval_timeout_s".into(), ParameterValue::Double(120.0)),
+            ("eval_timeout_s".into(), ParameterValue::Double(5.0)),
+            ("eval_timeout_per_gait_s".into(), ParameterValue::Double(2.0)),
             ("discover_timeout_s".into(), ParameterValue::Double(20.0)),
             ("store_timeout_s".into(), ParameterValue::Double(30.0)),
             (
@@ -92,7 +95,8 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
     let queue_limit =
         usize::try_from(rn.param_i64("queue_limit").unwrap_or(16).max(1)).unwrap_or(16);
     let in_process = rn.param_bool("in_process").unwrap_or(false);
-    let chunk_timeout = secs(&rn, "eval_timeout_s", 120.0)?;
+    let chunk_timeout = secs(&rn, "eval_timeout_s", 5.0)?;
+    let per_gait_timeout = secs(&rn, "eval_timeout_per_gait_s", 2.0)?;
     let discover_timeout = secs(&rn, "discover_timeout_s", 20.0)?;
     let store_timeout = secs(&rn, "store_timeout_s", 30.0)?;
 
@@ -123,6 +127,7 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
         stop.clone(),
     );
     pool.chunk_timeout = chunk_timeout;
+    pool.per_gait_timeout = per_gait_timeout;
     pool.discover_timeout = discover_timeout;
     logger.info(format!(
         "optimiser up: {srv_name}, evaluating {}, episodes {episode_s} s, mapping {mapping:?}",
@@ -228,6 +233,27 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `sim nodes: /vsr/sim_1/evaluate=40 …; re-sent chunks: N` for the work done between two
+/// snapshots of the pool (`in-process` when no sim node was used).
+fn spread_since(before: &PoolStats, after: &PoolStats) -> String {
+    let nodes: Vec<String> = after
+        .per_node
+        .iter()
+        .filter_map(|(n, &c)| {
+            let d = c - before.per_node.get(n).copied().unwrap_or(0);
+            (d > 0).then(|| format!("{n}={d}"))
+        })
+        .collect();
+    if nodes.is_empty() {
+        return "evaluated in-process".into();
+    }
+    format!(
+        "sim nodes: {}; re-sent chunks: {}",
+        nodes.join(" "),
+        after.resent_chunks - before.resent_chunks
+    )
+}
+
 impl Worker {
     fn publish(
         &self,
@@ -278,6 +304,7 @@ impl Worker {
             spec.seed
         ));
         let t0 = std::time::Instant::now();
+        let before = self.pool.stats().await;
         while !opt.is_done() {
             if self.stop.is_triggered() {
                 return fail("node shutting down".into());
@@ -317,8 +344,9 @@ impl Worker {
         };
         let evaluations = opt.evaluations();
         self.publish(&job.id, spec, opt.as_ref(), true, "done");
+        let spread = spread_since(&before, &self.pool.stats().await);
         self.logger.info(format!(
-            "job {}: {} evaluations in {:.1} s, {} elites, best {:.4}",
+            "job {}: {} evaluations in {:.1} s, {} elites, best {:.4}; {spread}",
             job.id,
             evaluations,
             t0.elapsed().as_secs_f64(),
@@ -372,7 +400,10 @@ impl Worker {
         {
             Ok(r) if r.ok => OptimiseResponse {
                 ok: true,
-                message: format!("done: {evaluations} evaluations, stored as {}", job.id),
+                message: format!(
+                    "done: {evaluations} evaluations, stored as {}; {spread}",
+                    job.id
+                ),
                 job_id: job.id.clone(),
                 summary: r.summary,
             },

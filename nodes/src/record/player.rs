@@ -58,6 +58,10 @@ pub struct PlayArgs {
     /// Seconds to wait after creating the publishers (discovery), before the first message.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub delay: f64,
+    /// After the delay, wait (at most 30 s) until every topic has a matched subscriber, plus
+    /// 0.5 s for the subscribers to match back.
+    #[arg(long)]
+    pub wait_for_subscribers: bool,
 }
 
 /// What a replay did (printed as JSON).
@@ -235,6 +239,25 @@ async fn play_async(
     tokio::select! {
         _ = stop.wait() => {},
         _ = tokio::time::sleep(delay.saturating_sub(t_wait.elapsed())) => {},
+    }
+    if args.wait_for_subscribers {
+        let t = Instant::now();
+        while !stop.is_triggered()
+            && t.elapsed() < Duration::from_secs(30)
+            && writers
+                .values()
+                .any(|w| w.get_matched_subscriptions().is_empty())
+        {
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        if writers
+            .values()
+            .any(|w| w.get_matched_subscriptions().is_empty())
+        {
+            rn.logger
+                .warn("some topics have no subscriber after 30 s; playing anyway");
+        }
+        tokio::time::sleep(Duration::from_millis(500)).await;
     }
     let mut summary = PlaySummary::default();
     let mut calls = Vec::new();

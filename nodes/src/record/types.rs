@@ -82,18 +82,24 @@ pub trait Replayer: Send + Sync {
         timeout: Duration,
     ) -> anyhow::Result<tokio::task::JoinHandle<bool>>;
     /// Waits until the server is there (at most `timeout`).
-    fn wait(
-        &self,
-        node: &RosNode,
+    fn wait<'a>(
+        &'a self,
+        node: &'a RosNode,
         timeout: Duration,
-    ) -> std::pin::Pin<Box<dyn std::future::Future<Output = bool> + Send + '_>>;
+    ) -> std::pin::Pin<Box<dyn std::future::Future<Output = bool> + Send + 'a>>;
 }
 
 struct Kind<S>(PhantomData<fn() -> S>);
 
+type Job<Req> = (Req, Duration, tokio::sync::oneshot::Sender<bool>);
+
+/// Replays one service's requests through one client, one call at a time and in recorded order
+/// (ros2-client loses replies when calls on one client overlap): a worker task takes them from a
+/// queue.
 struct ServiceReplayer<S: RosService> {
     client: Arc<Client<S::Request, S::Response>>,
     service: String,
+    queue: tokio::sync::mpsc::UnboundedSender<Job<S::Request>>,
 }
 
 fn split(ros_type: &str) -> (&str, &str) {
@@ -121,9 +127,26 @@ where
         let client = node
             .client::<S::Request, S::Response>(service, pkg, name)
             .with_context(|| format!("client for {service}"))?;
+        let client = Arc::new(client);
+        let (queue, mut jobs) = tokio::sync::mpsc::unbounded_channel::<Job<S::Request>>();
+        let worker_client = Arc::clone(&client);
+        let name = service.to_string();
+        tokio::spawn(async move {
+            while let Some((req, timeout, done)) = jobs.recv().await {
+                let ok = match vsr_ros::client::call(&worker_client, &name, req, timeout).await {
+                    Ok(_) => true,
+                    Err(e) => {
+                        tracing::warn!("replayed request: {e}");
+                        false
+                    }
+                };
+                let _ = done.send(ok);
+            }
+        });
         Ok(Arc::new(ServiceReplayer::<S> {
-            client: Arc::new(client),
+            client,
             service: service.to_string(),
+            queue,
         }))
     }
 }
@@ -146,36 +169,28 @@ where
             ev.request.into_iter().next().with_context(|| {
                 format!("{}: request event without request", event.channel.topic)
             })?;
-        let client = Arc::clone(&self.client);
-        let service = self.service.clone();
-        Ok(tokio::spawn(async move {
-            match vsr_ros::client::call(&client, &service, req, timeout).await {
-                Ok(_) => true,
-                Err(e) => {
-                    tracing::warn!("replayed request: {e}");
-                    false
-                }
-            }
-        }))
+        let (done, answered) = tokio::sync::oneshot::channel();
+        self.queue
+            .send((req, timeout, done))
+            .map_err(|_| anyhow::anyhow!("{}: replay worker stopped", self.service))?;
+        Ok(tokio::spawn(async move { answered.await.unwrap_or(false) }))
     }
 
-    fn wait(
-        &self,
-        node: &RosNode,
+    fn wait<'a>(
+        &'a self,
+        node: &'a RosNode,
         timeout: Duration,
-    ) -> std::pin::Pin<Box<dyn std::future::Future<Output = bool> + Send + '_>> {
-        let ctx = node.context.clone();
-        let service = self.service.clone();
+    ) -> std::pin::Pin<Box<dyn std::future::Future<Output = bool> + Send + 'a>> {
         Box::pin(async move {
-            let t0 = std::time::Instant::now();
-            while t0.elapsed() < timeout {
-                if vsr_ros::graph::service_server_present(&ctx, &service) {
-                    tokio::time::sleep(Duration::from_millis(500)).await;
-                    return true;
-                }
-                tokio::time::sleep(Duration::from_millis(50)).await;
-            }
-            false
+            vsr_ros::client::wait_for_service(
+                &self.client,
+                &node.node,
+                &node.context,
+                &self.service,
+                timeout,
+            )
+            .await
+            .is_ok()
         })
     }
 }
