@@ -81,7 +81,10 @@ impl<'a> Tables<'a> {
 
     /// Training fitness of every trial.
     pub fn train(&self, alg: Algorithm, train: usize) -> Vec<f64> {
-        self.runs(alg, train).iter().map(|r| r.train_fitness).collect()
+        self.runs(alg, train)
+            .iter()
+            .map(|r| r.train_fitness)
+            .collect()
     }
 
     /// Fitness on `test` of every trial (the training fitness when `test == train`).
@@ -92,7 +95,12 @@ impl<'a> Tables<'a> {
         let name = &self.terrains[test];
         self.runs(alg, train)
             .iter()
-            .filter_map(|r| r.transfers.iter().find(|t| &t.terrain == name).map(|t| t.fitness))
+            .filter_map(|r| {
+                r.transfers
+                    .iter()
+                    .find(|t| &t.terrain == name)
+                    .map(|t| t.fitness)
+            })
             .collect()
     }
 
@@ -164,7 +172,8 @@ const QD: Algorithm = Algorithm::MapElites;
 const CMA: Algorithm = Algorithm::CmaEs;
 
 fn has_both(t: &Tables) -> bool {
-    t.records.iter().any(|r| r.spec.algorithm == QD) && t.records.iter().any(|r| r.spec.algorithm == CMA)
+    t.records.iter().any(|r| r.spec.algorithm == QD)
+        && t.records.iter().any(|r| r.spec.algorithm == CMA)
 }
 
 fn claim1(t: &Tables) -> ClaimResult {
@@ -188,7 +197,10 @@ fn claim1(t: &Tables) -> ClaimResult {
         statement: st.into(),
         method: me.into(),
         reproduced: Some(k == cs.len()),
-        summary: format!("CMA-ES significantly better on {k} of {} terrains", cs.len()),
+        summary: format!(
+            "CMA-ES significantly better on {k} of {} terrains",
+            cs.len()
+        ),
         comparisons: cs,
     }
 }
@@ -312,12 +324,20 @@ fn claim5(t: &Tables) -> ClaimResult {
     let tests: Vec<usize> = (0..t.terrains.len()).filter(|&j| j != spiky).collect();
     let mut cs = finish(paired(t, QD, spiky, &tests, Alternative::Less));
     let label_valley = format!("{} → {}", t.terrains[spiky], t.terrains[valley]);
-    let drops: Vec<String> = cs.iter().filter(|c| c.supports).map(|c| c.label.clone()).collect();
+    let drops: Vec<String> = cs
+        .iter()
+        .filter(|c| c.supports)
+        .map(|c| c.label.clone())
+        .collect();
     let valley_drops = drops.contains(&label_valley);
     let others = drops.iter().filter(|l| **l != label_valley).count();
     // Here a comparison "supports" the claim when its verdict matches the claim's expectation.
     for c in cs.iter_mut() {
-        c.supports = if c.label == label_valley { c.supports } else { !c.supports };
+        c.supports = if c.label == label_valley {
+            c.supports
+        } else {
+            !c.supports
+        };
     }
     ClaimResult {
         number: 5,

@@ -221,7 +221,10 @@ impl ExperimentConfig {
             let t = Terrain::parse(spec)
                 .map_err(|e| invalid(&format!("terrains[{i}]"), format!("'{spec}': {e}")))?;
             if self.terrains[..i].contains(spec) {
-                return Err(invalid(&format!("terrains[{i}]"), format!("'{spec}' is listed twice")));
+                return Err(invalid(
+                    &format!("terrains[{i}]"),
+                    format!("'{spec}' is listed twice"),
+                ));
             }
             terrains.push(t);
         }
@@ -230,23 +233,38 @@ impl ExperimentConfig {
         }
         for (i, a) in self.algorithms.iter().enumerate() {
             if self.algorithms[..i].contains(a) {
-                return Err(invalid("algorithms", format!("'{}' is listed twice", a.name())));
+                return Err(invalid(
+                    "algorithms",
+                    format!("'{}' is listed twice", a.name()),
+                ));
             }
         }
         if self.batch_size < 2 {
-            return Err(invalid("batch_size", "must be at least 2 (CMA-ES needs λ ≥ 2)"));
+            return Err(invalid(
+                "batch_size",
+                "must be at least 2 (CMA-ES needs λ ≥ 2)",
+            ));
         }
         if self.evaluations < self.batch_size as u64 {
             return Err(invalid(
                 "evaluations",
-                format!("must be at least batch_size ({}), got {}", self.batch_size, self.evaluations),
+                format!(
+                    "must be at least batch_size ({}), got {}",
+                    self.batch_size, self.evaluations
+                ),
             ));
         }
         if self.evaluations > 10_000_000 {
-            return Err(invalid("evaluations", "more than 10 000 000 per run is not supported"));
+            return Err(invalid(
+                "evaluations",
+                "more than 10 000 000 per run is not supported",
+            ));
         }
         if !(self.episode_s.is_finite() && self.episode_s > 0.0 && self.episode_s <= 3600.0) {
-            return Err(invalid("episode_s", format!("must be in (0, 3600] s, got {}", self.episode_s)));
+            return Err(invalid(
+                "episode_s",
+                format!("must be in (0, 3600] s, got {}", self.episode_s),
+            ));
         }
         let preset = match self.preset.as_str() {
             PRESET_V121 => Preset::vsr2d_v121(),
@@ -302,13 +320,21 @@ impl ExperimentConfig {
             ));
         }
         let bounds: Vec<(f64, f64)> = match &self.archive.bounds {
-            None => preset.descriptor_bounds.iter().map(|b| (b[0], b[1])).collect(),
+            None => preset
+                .descriptor_bounds
+                .iter()
+                .map(|b| (b[0], b[1]))
+                .collect(),
             Some(b) => b.iter().map(|b| (b[0], b[1])).collect(),
         };
         if bounds.len() != shape.len() {
             return Err(invalid(
                 "archive.bounds",
-                format!("has {} axes but archive.shape has {}", bounds.len(), shape.len()),
+                format!(
+                    "has {} axes but archive.shape has {}",
+                    bounds.len(),
+                    shape.len()
+                ),
             ));
         }
         for (i, (lo, hi)) in bounds.iter().enumerate() {
@@ -369,7 +395,9 @@ mod tests {
         assert!(err("terrains = [\"flat\", \"lava\"]").contains("terrains[1]"));
         assert!(err("algorithms = [\"ga\"]").contains("algorithms"));
         assert!(err("[archive]\nshape = [10]").contains("archive.shape"));
-        assert!(err("[archive]\nshape = [10, 10]\nbounds = [[0.0, 1.0]]").contains("archive.bounds"));
+        assert!(
+            err("[archive]\nshape = [10, 10]\nbounds = [[0.0, 1.0]]").contains("archive.bounds")
+        );
         assert!(err("[archive]\nbounds = [[1.0, 0.0], [0.0, 1.0]]").contains("archive.bounds[0]"));
         assert!(err("episode_s = 0.0").contains("episode_s"));
         assert!(err("preset = \"box2d\"").contains("preset"));

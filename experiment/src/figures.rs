@@ -110,7 +110,10 @@ impl Figure for TransferBoxes {
             .x_label_area_size(50)
             .y_label_area_size(70)
             // `into_segmented` makes one segment per integer of the closed range, so 0..n−1.
-            .build_cartesian_2d((0..n.saturating_sub(1)).into_segmented(), 0.0f32..ymax as f32)
+            .build_cartesian_2d(
+                (0..n.saturating_sub(1)).into_segmented(),
+                0.0f32..ymax as f32,
+            )
             .map_err(e2s)?;
         let cats = self.categories.clone();
         chart
@@ -135,7 +138,8 @@ impl Figure for TransferBoxes {
         let width = (90 / m).max(12) as u32;
         for (j, (label, cats)) in self.series.iter().enumerate() {
             let colour = SERIES_COLOURS[j % SERIES_COLOURS.len()];
-            let offset = (j as i32 - (m - 1) / 2) * width as i32 - if m % 2 == 0 { width as i32 / 2 } else { 0 };
+            let offset = (j as i32 - (m - 1) / 2) * width as i32
+                - if m % 2 == 0 { width as i32 / 2 } else { 0 };
             let boxes: Vec<_> = cats
                 .iter()
                 .enumerate()
@@ -152,7 +156,9 @@ impl Figure for TransferBoxes {
                 .draw_series(boxes)
                 .map_err(e2s)?
                 .label(label)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], colour.filled()));
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 14, y + 6)], colour.filled())
+                });
         }
         chart
             .configure_series_labels()
@@ -274,7 +280,11 @@ pub fn viridis(t: f64) -> RGBColor {
         (94.0, 201.0, 98.0),
         (253.0, 231.0, 37.0),
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * 4.0;
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
     let i = (t.floor() as usize).min(3);
     let f = t - i as f64;
     let (a, b) = (STOPS[i], STOPS[i + 1]);
@@ -309,7 +319,10 @@ impl Figure for ArchiveHeatmap {
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(e2s)?;
-        let (wx, wy) = ((sx.1 - sx.0) / shape[0] as f64, (sy.1 - sy.0) / shape[1] as f64);
+        let (wx, wy) = (
+            (sx.1 - sx.0) / shape[0] as f64,
+            (sy.1 - sy.0) / shape[1] as f64,
+        );
         let scale = self.fitness_max.max(1e-9);
         chart
             .draw_series(self.archive.elites().map(|e| {
@@ -340,12 +353,18 @@ impl Figure for ArchiveHeatmap {
         cb.draw_series((0..steps).map(|k| {
             let y0 = scale * k as f64 / steps as f64;
             let y1 = scale * (k + 1) as f64 / steps as f64;
-            Rectangle::new([(0.0, y0), (1.0, y1)], viridis(k as f64 / steps as f64).filled())
+            Rectangle::new(
+                [(0.0, y0), (1.0, y1)],
+                viridis(k as f64 / steps as f64).filled(),
+            )
         }))
         .map_err(e2s)?;
         Ok(())
     }
 }
+
+/// A labelled curve: (label, points (x, y)).
+pub type Curve = (String, Vec<(f64, f64)>);
 
 /// Median curves against evaluations, one panel per training terrain.
 pub struct Convergence {
@@ -354,7 +373,7 @@ pub struct Convergence {
     /// Quantity on the y axis, with its unit.
     pub y_desc: String,
     /// Per panel: its title and per algorithm (label, points (evaluations, median value)).
-    pub panels: Vec<(String, Vec<(String, Vec<(f64, f64)>)>)>,
+    pub panels: Vec<(String, Vec<Curve>)>,
 }
 
 impl Figure for Convergence {
@@ -365,9 +384,7 @@ impl Figure for Convergence {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let root = root
-            .titled(&self.title, ("sans-serif", 22))
-            .map_err(e2s)?;
+        let root = root.titled(&self.title, ("sans-serif", 22)).map_err(e2s)?;
         let cols = self.panels.len().clamp(1, 3);
         let rows = self.panels.len().div_ceil(3).max(1);
         let areas = root.split_evenly((rows, cols));

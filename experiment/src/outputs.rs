@@ -55,7 +55,8 @@ pub fn runs_csv(r: &Resolved, records: &[RunRecord]) -> String {
 
 /// `convergence.csv`: every run's state after every batch.
 pub fn convergence_csv(records: &[RunRecord]) -> String {
-    let mut s = String::from("algorithm,train_terrain,trial,evaluations,best_fitness,qd_score,coverage\n");
+    let mut s =
+        String::from("algorithm,train_terrain,trial,evaluations,best_fitness,qd_score,coverage\n");
     for rec in records {
         for p in &rec.convergence {
             let _ = writeln!(
@@ -104,7 +105,11 @@ fn figure_order(r: &Resolved) -> Vec<Algorithm> {
 }
 
 /// Every figure; returns the written paths (PNG, SVG).
-pub fn figures(r: &Resolved, records: &[RunRecord], dir: &Path) -> Result<Vec<PathBuf>, RunnerError> {
+pub fn figures(
+    r: &Resolved,
+    records: &[RunRecord],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, RunnerError> {
     fs::create_dir_all(dir).map_err(|source| RunnerError::Io {
         path: dir.to_path_buf(),
         source,
@@ -117,16 +122,25 @@ pub fn figures(r: &Resolved, records: &[RunRecord], dir: &Path) -> Result<Vec<Pa
 
     // Fig. 5: one box plot per training terrain.
     for (i, train) in names.iter().enumerate() {
-        let order: Vec<usize> = std::iter::once(i).chain((0..names.len()).filter(|&j| j != i)).collect();
+        let order: Vec<usize> = std::iter::once(i)
+            .chain((0..names.len()).filter(|&j| j != i))
+            .collect();
         let fig = TransferBoxes {
             title: format!("trained on {train}"),
             categories: order.iter().map(|&j| names[j].clone()).collect(),
             series: algs
                 .iter()
-                .map(|&a| (a.label().to_string(), order.iter().map(|&j| t.test(a, i, j)).collect()))
+                .map(|&a| {
+                    (
+                        a.label().to_string(),
+                        order.iter().map(|&j| t.test(a, i, j)).collect(),
+                    )
+                })
                 .collect(),
         };
-        written.extend(figures::save(&fig, &dir.join(format!("transfer_{}", slug(train)))).map_err(enc)?);
+        written.extend(
+            figures::save(&fig, &dir.join(format!("transfer_{}", slug(train)))).map_err(enc)?,
+        );
     }
 
     // Fig. 6: mean gain/loss matrices on one shared colour scale.
@@ -142,7 +156,8 @@ pub fn figures(r: &Resolved, records: &[RunRecord], dir: &Path) -> Result<Vec<Pa
             })
             .collect()
     };
-    let mats: Vec<(Algorithm, Vec<Vec<Option<f64>>>)> = algs.iter().map(|&a| (a, matrix(a))).collect();
+    let mats: Vec<(Algorithm, Vec<Vec<Option<f64>>>)> =
+        algs.iter().map(|&a| (a, matrix(a))).collect();
     let scale = mats
         .iter()
         .flat_map(|(_, m)| m.iter().flatten().flatten())
@@ -176,12 +191,20 @@ pub fn figures(r: &Resolved, records: &[RunRecord], dir: &Path) -> Result<Vec<Pa
             runs.sort_by(|x, y| x.train_fitness.total_cmp(&y.train_fitness));
             let rec = runs[runs.len() / 2];
             let fig = ArchiveHeatmap {
-                title: format!("{} on {train}, trial {} (median)", a.label(), rec.spec.trial),
+                title: format!(
+                    "{} on {train}, trial {} (median)",
+                    a.label(),
+                    rec.spec.trial
+                ),
                 archive: rec.archive.clone(),
                 fitness_max: fmax,
             };
             written.extend(
-                figures::save(&fig, &dir.join(format!("archive_{}_{}", a.name(), slug(train)))).map_err(enc)?,
+                figures::save(
+                    &fig,
+                    &dir.join(format!("archive_{}_{}", a.name(), slug(train))),
+                )
+                .map_err(enc)?,
             );
         }
     }
@@ -210,7 +233,11 @@ pub fn figures(r: &Resolved, records: &[RunRecord], dir: &Path) -> Result<Vec<Pa
                                     .iter()
                                     .map(|r| {
                                         let p = &r.convergence[k];
-                                        if pick == 0 { p.best_fitness } else { p.qd_score }
+                                        if pick == 0 {
+                                            p.best_fitness
+                                        } else {
+                                            p.qd_score
+                                        }
                                     })
                                     .collect();
                                 (x, median(vals))
@@ -236,7 +263,10 @@ pub fn figures(r: &Resolved, records: &[RunRecord], dir: &Path) -> Result<Vec<Pa
 pub fn write_all(r: &Resolved, ex: &Executed, out: &Path) -> Result<(), RunnerError> {
     let records = &ex.records;
     write_atomic(&out.join("runs.csv"), runs_csv(r, records).as_bytes())?;
-    write_atomic(&out.join("convergence.csv"), convergence_csv(records).as_bytes())?;
+    write_atomic(
+        &out.join("convergence.csv"),
+        convergence_csv(records).as_bytes(),
+    )?;
     let adir = out.join("archives");
     fs::create_dir_all(&adir).map_err(|source| RunnerError::Io {
         path: adir.clone(),
@@ -256,7 +286,10 @@ pub fn write_all(r: &Resolved, ex: &Executed, out: &Path) -> Result<(), RunnerEr
         "version": env!("CARGO_PKG_VERSION"),
         "experiment_crate": env!("CARGO_PKG_NAME"),
     });
-    write_atomic(&out.join("version.json"), format!("{version:#}\n").as_bytes())?;
+    write_atomic(
+        &out.join("version.json"),
+        format!("{version:#}\n").as_bytes(),
+    )?;
     figures(r, records, &out.join("figures"))?;
     let claims = evaluate_claims(&Tables::new(records, &r.config.terrains));
     write_atomic(
@@ -265,6 +298,9 @@ pub fn write_all(r: &Resolved, ex: &Executed, out: &Path) -> Result<(), RunnerEr
             .map_err(|e| RunnerError::Encode(e.to_string()))?
             .as_bytes(),
     )?;
-    write_atomic(&out.join("report.md"), report::markdown(r, ex, &claims).as_bytes())?;
+    write_atomic(
+        &out.join("report.md"),
+        report::markdown(r, ex, &claims).as_bytes(),
+    )?;
     Ok(())
 }

@@ -6,8 +6,8 @@
 //! terrain and the best is kept. Everything here is a pure function of the run's seed.
 
 use optim::{
-    CellRule, CmaEs, CmaEsConfig, CmaMe, CmaMeConfig, Evaluated, GridArchive,
-    MapElites, MapElitesConfig, OptimError, Optimizer, Variation,
+    CellRule, CmaEs, CmaEsConfig, CmaMe, CmaMeConfig, Evaluated, GridArchive, MapElites,
+    MapElitesConfig, OptimError, Optimizer, Variation,
 };
 use serde::{Deserialize, Serialize};
 use sim_core::{evaluate_batch, EvalConfig, Evaluation, Genome, SimError, Terrain};
@@ -180,7 +180,11 @@ fn build_optimiser(
     })
 }
 
-fn to_genomes(spec: RunSpec, batch: Vec<Vec<f64>>, cfg: &EvalConfig) -> Result<Vec<Genome>, ProtocolError> {
+fn to_genomes(
+    spec: RunSpec,
+    batch: Vec<Vec<f64>>,
+    cfg: &EvalConfig,
+) -> Result<Vec<Genome>, ProtocolError> {
     batch
         .into_iter()
         .map(|g| {
@@ -217,7 +221,12 @@ pub fn run(
     let cfg = eval_config(r);
     let train = &r.terrains[spec.terrain];
     let train_spec = r.config.terrains[spec.terrain].clone();
-    let seed = run_seed(r.config.master_seed, &train_spec, spec.trial, spec.algorithm);
+    let seed = run_seed(
+        r.config.master_seed,
+        &train_spec,
+        spec.trial,
+        spec.algorithm,
+    );
     let n = 2 + cfg.shape.columns();
     let opt_err = |source| ProtocolError::Optimiser { spec, source };
     let mut opt = build_optimiser(r, spec, n, seed).map_err(opt_err)?;

@@ -18,7 +18,11 @@ fn verdict(c: &ClaimResult) -> &'static str {
 pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
     let c = &r.config;
     let mut s = String::new();
-    let _ = writeln!(s, "# Robustness for Free — reproduction report (`{}`)\n", c.name);
+    let _ = writeln!(
+        s,
+        "# Robustness for Free — reproduction report (`{}`)\n",
+        c.name
+    );
     let _ = writeln!(
         s,
         "{} training terrains × {} trials × {} algorithms ({}); {} evaluations per run in batches of {}; \
@@ -51,9 +55,25 @@ pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
     );
 
     let _ = writeln!(s, "## Claims\n");
+    if c.trials < 10 {
+        let _ = writeln!(
+            s,
+            "> With {} trials per cell these tests have little power (a one-sided Wilcoxon test on \
+             5 pairs cannot go below p = 1/32 before correction): read the verdicts of such a small \
+             run as a smoke test, not as evidence.\n",
+            c.trials
+        );
+    }
     let _ = writeln!(s, "| # | claim | verdict | evidence |\n|---|---|---|---|");
     for cl in claims {
-        let _ = writeln!(s, "| {} | {} | {} | {} |", cl.number, cl.statement, verdict(cl), cl.summary);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            cl.number,
+            cl.statement,
+            verdict(cl),
+            cl.summary
+        );
     }
     let _ = writeln!(
         s,
@@ -63,7 +83,13 @@ pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
     );
     for cl in claims {
         let _ = writeln!(s, "### Claim {}: {}\n", cl.number, cl.statement);
-        let _ = writeln!(s, "Test: {}\n\nVerdict: {} — {}.\n", cl.method, verdict(cl), cl.summary);
+        let _ = writeln!(
+            s,
+            "Test: {}\n\nVerdict: {} — {}.\n",
+            cl.method,
+            verdict(cl),
+            cl.summary
+        );
         if cl.comparisons.is_empty() {
             continue;
         }
@@ -73,7 +99,11 @@ pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
         );
         for cmp in &cl.comparisons {
             let (stat, p, eff) = match cmp.test {
-                Some(t) => (format!("{:.1}", t.statistic), format!("{:.3e}", t.p_value), format!("{:+.3}", t.effect_size)),
+                Some(t) => (
+                    format!("{:.1}", t.statistic),
+                    format!("{:.3e}", t.p_value),
+                    format!("{:+.3}", t.effect_size),
+                ),
                 None => ("—".into(), "—".into(), "—".into()),
             };
             let _ = writeln!(
@@ -89,7 +119,10 @@ pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
         let _ = writeln!(s);
     }
 
-    let _ = writeln!(s, "## Mean fitness (m/s): training terrain (rows) → test terrain (columns)\n");
+    let _ = writeln!(
+        s,
+        "## Mean fitness (m/s): training terrain (rows) → test terrain (columns)\n"
+    );
     let t = Tables::new(&ex.records, &c.terrains);
     for &a in &c.algorithms {
         let _ = writeln!(s, "**{}**\n", a.label());
@@ -102,7 +135,11 @@ pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
             let _ = write!(s, "| {train} |");
             for j in 0..c.terrains.len() {
                 let v = t.test(a, i, j);
-                let m = if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
+                let m = if v.is_empty() {
+                    f64::NAN
+                } else {
+                    v.iter().sum::<f64>() / v.len() as f64
+                };
                 if i == j {
                     let _ = write!(s, " **{m:.3}** |");
                 } else {
@@ -115,9 +152,16 @@ pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
     }
 
     let _ = writeln!(s, "## Figures\n");
-    let _ = writeln!(s, "### Max fitness on the training terrain and after transfer (paper Fig. 5)\n");
+    let _ = writeln!(
+        s,
+        "### Max fitness on the training terrain and after transfer (paper Fig. 5)\n"
+    );
     for train in &c.terrains {
-        let _ = writeln!(s, "![trained on {train}](figures/transfer_{}.png)\n", slug(train));
+        let _ = writeln!(
+            s,
+            "![trained on {train}](figures/transfer_{}.png)\n",
+            slug(train)
+        );
     }
     let _ = writeln!(s, "### Gain / loss matrices (paper Fig. 6)\n");
     for a in &c.algorithms {
@@ -126,7 +170,13 @@ pub fn markdown(r: &Resolved, ex: &Executed, claims: &[ClaimResult]) -> String {
     let _ = writeln!(s, "### Archives (squish × wobble, colour = fitness)\n");
     for a in c.algorithms.iter().filter(|a| a.is_qd()) {
         for train in &c.terrains {
-            let _ = writeln!(s, "![{} on {train}](figures/archive_{}_{}.png)", a.label(), a.name(), slug(train));
+            let _ = writeln!(
+                s,
+                "![{} on {train}](figures/archive_{}_{}.png)",
+                a.label(),
+                a.name(),
+                slug(train)
+            );
         }
         let _ = writeln!(s);
     }

@@ -96,7 +96,13 @@ pub fn all_runs(r: &Resolved) -> Vec<RunSpec> {
 /// A file-name-safe form of a terrain spec.
 pub fn slug(spec: &str) -> String {
     spec.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -159,12 +165,17 @@ pub fn execute(
                         done[i] = Some(rec);
                         resumed += 1;
                     }
-                    _ => progress.message(&format!("ignoring unreadable checkpoint {}", p.display())),
+                    _ => {
+                        progress.message(&format!("ignoring unreadable checkpoint {}", p.display()))
+                    }
                 }
             }
         }
         if resumed > 0 {
-            progress.message(&format!("resuming: {resumed} of {} runs already done", specs.len()));
+            progress.message(&format!(
+                "resuming: {resumed} of {} runs already done",
+                specs.len()
+            ));
         }
     }
     let todo: Vec<(usize, RunSpec)> = specs
@@ -188,8 +199,7 @@ pub fn execute(
                 evaluations.fetch_add(n, Ordering::Relaxed);
                 progress.advance(n);
             })?;
-            let json =
-                serde_json::to_vec(&rec).map_err(|e| RunnerError::Encode(e.to_string()))?;
+            let json = serde_json::to_vec(&rec).map_err(|e| RunnerError::Encode(e.to_string()))?;
             write_atomic(&checkpoint_path(out, r, *s), &json)?;
             progress.message(&format!(
                 "done {} on {} trial {}: train {:.3} m/s",
@@ -223,7 +233,10 @@ mod tests {
 
     #[test]
     fn slugs_are_file_safe() {
-        assert_eq!(slug("triangles:period=3,height=0.4"), "triangles_period_3_height_0_4");
+        assert_eq!(
+            slug("triangles:period=3,height=0.4"),
+            "triangles_period_3_height_0_4"
+        );
         assert_eq!(slug("flat"), "flat");
     }
 }

@@ -112,7 +112,12 @@ pub fn wilcoxon_signed_rank(x: &[f64], y: &[f64], alt: Alternative) -> Option<Te
     }
     let mags: Vec<f64> = d.iter().map(|v| v.abs()).collect();
     let (r, tie_term) = ranks(&mags);
-    let w_plus: f64 = d.iter().zip(&r).filter(|(v, _)| **v > 0.0).map(|(_, r)| r).sum();
+    let w_plus: f64 = d
+        .iter()
+        .zip(&r)
+        .filter(|(v, _)| **v > 0.0)
+        .map(|(_, r)| r)
+        .sum();
     let n = d.len();
     let total = (n * (n + 1)) as f64 / 2.0;
     let w_minus = total - w_plus;
@@ -190,6 +195,8 @@ fn erfc(x: f64) -> f64 {
 }
 
 fn erfc_cheb(z: f64) -> f64 {
+    // The published coefficients, digit for digit.
+    #[allow(clippy::excessive_precision)]
     const COF: [f64; 28] = [
         -1.3026537197817094,
         6.419_697_923_564_902e-1,
@@ -262,7 +269,9 @@ mod tests {
         close(r.statistic, 106.5);
         close(r.p_value, 0.43489704991001676);
         close(
-            mann_whitney_u(&A, &B, Alternative::Greater).unwrap().p_value,
+            mann_whitney_u(&A, &B, Alternative::Greater)
+                .unwrap()
+                .p_value,
             0.21744852495500838,
         );
         close(

@@ -20,7 +20,10 @@ episode_s = 2.0
 "#;
 
 fn resolved() -> experiment::Resolved {
-    ExperimentConfig::from_toml(TINY).unwrap().validate().unwrap()
+    ExperimentConfig::from_toml(TINY)
+        .unwrap()
+        .validate()
+        .unwrap()
 }
 
 fn csv_rows(dir: &Path) -> Vec<Vec<String>> {
@@ -45,12 +48,15 @@ fn transfer_maximum_is_the_maximum_over_re_evaluated_elites() {
         ..EvalConfig::default()
     };
     let mut checked = 0;
-    for row in rows.iter().filter(|r| r[0] == "map-elites" && r[5] == "true") {
+    for row in rows
+        .iter()
+        .filter(|r| r[0] == "map-elites" && r[5] == "true")
+    {
         let (train, trial, test) = (&row[1], &row[2], &row[4]);
-        let path = dir
-            .path()
-            .join("archives")
-            .join(format!("map-elites__{train}__{:03}.json", trial.parse::<u32>().unwrap()));
+        let path = dir.path().join("archives").join(format!(
+            "map-elites__{train}__{:03}.json",
+            trial.parse::<u32>().unwrap()
+        ));
         let archive = GridArchive::from_json(&fs::read_to_string(path).unwrap()).unwrap();
         assert!(archive.len() > 1, "a QD archive holds several elites");
         let terrain = Terrain::parse(test).unwrap();
@@ -75,13 +81,30 @@ fn transfer_maximum_is_the_maximum_over_re_evaluated_elites() {
         let (tr, te): (f64, f64) = (row[6].parse().unwrap(), row[7].parse().unwrap());
         assert_eq!(gain, te - tr);
     }
-    for name in ["report.md", "convergence.csv", "claims.json", "config.toml", "version.json"] {
+    for name in [
+        "report.md",
+        "convergence.csv",
+        "claims.json",
+        "config.toml",
+        "version.json",
+    ] {
         assert!(dir.path().join(name).exists(), "{name}");
     }
-    for stem in ["transfer_flat", "transfer_spiky", "gain_cma-es", "gain_map-elites", "archive_map-elites_flat", "convergence_fitness"] {
+    for stem in [
+        "transfer_flat",
+        "transfer_spiky",
+        "gain_cma-es",
+        "gain_map-elites",
+        "archive_map-elites_flat",
+        "convergence_fitness",
+    ] {
         for ext in ["png", "svg"] {
             let p = dir.path().join("figures").join(format!("{stem}.{ext}"));
-            assert!(fs::metadata(&p).map(|m| m.len() > 1000).unwrap_or(false), "{}", p.display());
+            assert!(
+                fs::metadata(&p).map(|m| m.len() > 1000).unwrap_or(false),
+                "{}",
+                p.display()
+            );
         }
     }
 }

@@ -75,7 +75,9 @@ fn main() {
             };
             r.map_err(CliError::Runtime)
         }
-        Command::Call { args } => vsr_nodes::node::run_call(args.clone()).map_err(CliError::Runtime),
+        Command::Call { args } => {
+            vsr_nodes::node::run_call(args.clone()).map_err(CliError::Runtime)
+        }
     };
     if let Err(e) = result {
         report(&e);

@@ -48,7 +48,10 @@ fn require_tool(tool: &str, arg: &str) {
         .output()
         .map(|o| o.status.success())
         .unwrap_or(false);
-    assert!(ok, "`{tool}` is missing: the Fast DDS test needs it ({APT})");
+    assert!(
+        ok,
+        "`{tool}` is missing: the Fast DDS test needs it ({APT})"
+    );
 }
 
 /// The peer executable, built once per test run into cargo's temporary directory.
@@ -138,13 +141,14 @@ fn scenario(rmw: &str, domain: &str) {
         "PASS mapping-sim2",
         "PASS alive-rep",
     ] {
-        assert!(
-            stdout.contains(needle),
-            "RMW {rmw}: missing check {needle}"
-        );
+        assert!(stdout.contains(needle), "RMW {rmw}: missing check {needle}");
     }
     assert!(!stdout.contains("FAIL "), "RMW {rmw}: a check failed");
-    assert!(out.status.success(), "RMW {rmw}: run.sh failed ({})", out.status);
+    assert!(
+        out.status.success(),
+        "RMW {rmw}: run.sh failed ({})",
+        out.status
+    );
 }
 
 #[test]
@@ -158,16 +162,52 @@ fn fastdds_peer_against_nodes_rmw_unset() {
 }
 
 /// Not a test of its own: `tests/fastdds/run.sh` runs this test binary with
-/// `--exact fastdds_call_helper --ignored` inside its network namespace, to call the Fast DDS
-/// peer's server the way `vsr call` does, with the words in `VSR_FASTDDS_CALL`. Run any other way
-/// it fails.
+/// `--exact fastdds_call_helper --ignored` inside its network namespace. It is the Rust client of
+/// the Fast DDS peer's server: a vsr-ros node (mapping from `RMW_IMPLEMENTATION`, so Enhanced)
+/// calls `/fastdds_peer/get_gait` (`vsr_msgs/srv/GetGait`) and prints the reply as JSON. It waits
+/// with ros2-client's own match tracking (request writer and reply reader both matched), not
+/// with the DDS graph: a request written before the writer has matched the server's reader is
+/// lost (volatile), and seeing the server on the graph does not mean that. Run any other way it
+/// fails.
 #[test]
 #[ignore = "run by tests/fastdds/run.sh inside its network namespace"]
 fn fastdds_call_helper() {
-    let words = std::env::var("VSR_FASTDDS_CALL")
-        .expect("only tests/fastdds/run.sh runs this helper (VSR_FASTDDS_CALL unset)");
-    let words: Vec<String> = words.split_whitespace().map(str::to_string).collect();
-    if let Err(e) = vsr_nodes::node::run_call(words.clone()) {
-        panic!("vsr call {words:?} failed: {e:#}");
-    }
+    use std::time::Duration;
+    use vsr_msgs::{GetGaitRequest, GetGaitResponse};
+    use vsr_ros::{NodeSpec, RosNode};
+
+    assert_eq!(
+        std::env::var("VSR_IN_NETNS").as_deref(),
+        Ok("1"),
+        "only tests/fastdds/run.sh runs this helper"
+    );
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .expect("tokio");
+    rt.block_on(async {
+        let spec = NodeSpec {
+            namespace: "/vsr".into(),
+            name: "fastdds_test_client".into(),
+            parameters: vec![],
+        };
+        let (mut rn, _) = RosNode::start(&spec, &[]).expect("start the client node");
+        let _spin = rn.spawn_spinner().expect("spinner");
+        let service = "/fastdds_peer/get_gait";
+        let client = rn
+            .client::<GetGaitRequest, GetGaitResponse>(service, "vsr_msgs", "GetGait")
+            .expect("client");
+        tokio::time::timeout(Duration::from_secs(90), client.wait_for_service(&rn.node))
+            .await
+            .unwrap_or_else(|_| panic!("{service}: no server matched within 90 s"));
+        let req = GetGaitRequest {
+            terrain: "spiky".into(),
+        };
+        let resp = tokio::time::timeout(Duration::from_secs(30), client.async_call_service(req))
+            .await
+            .unwrap_or_else(|_| panic!("{service}: no reply within 30 s"))
+            .unwrap_or_else(|e| panic!("{service}: call failed: {e:?}"));
+        println!("{}", serde_json::to_string_pretty(&resp).expect("json"));
+    });
 }

@@ -406,6 +406,7 @@ int main(int argc, char** argv)
 
     // Our own server first, so that the Rust client (started by the runner) can find it early.
     GetGaitServer server(p, "/fastdds_peer/get_gait", t_ggq, t_ggp);
+    info("server up: " + server.service);  // run.sh starts the Rust client on this line
 
     // -- topic: the live robot of sim_1 on /vsr/robot_state.
     {

@@ -1,12 +1,11 @@
 #!/usr/bin/env bash
 # The Fast DDS scenario: sim node 1, the optimiser and the repertoire as separate processes with the
 # Enhanced mapping (RMW_IMPLEMENTATION=rmw_fastrtps_cpp, or unset with VSR_FASTDDS_RMW=unset), the
-# Fast DDS peer (peer.cpp) as a client of theirs and a server of its own, and `vsr call` as a
-# client of the peer's server. Runs in a private network namespace with loopback only.
+# Fast DDS peer (peer.cpp) as a client of theirs and a server of its own, and a Rust (vsr-ros /
+# ros2-client) client of the peer's server. Runs in a private network namespace with loopback only.
 # Usage: run.sh BIN_DIR PEER CALL_EXE
 #   BIN_DIR holds sim_node, optimiser_node and repertoire_node; CALL_EXE is the test binary of
-#   nodes/tests/fastdds.rs, whose helper runs `vsr call` (vsr_nodes::node::run_call) in-process
-#   with the words in VSR_FASTDDS_CALL.
+#   nodes/tests/fastdds.rs, whose ignored helper test `fastdds_call_helper` is that Rust client.
 # Prints PASS/FAIL lines; exits non-zero if any check failed.
 set -euo pipefail
 if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then
@@ -66,24 +65,44 @@ start opt "$BIN/optimiser_node" --ros-args -p episode_s:=$EP -p discover_timeout
 P_opt=$LAST
 start rep "$BIN/repertoire_node" --ros-args -p store:="$WORK/store"
 P_rep=$LAST
-# Ours as a client of the peer's GetGait server, by remapping vsr call's service name.
-export VSR_FASTDDS_CALL="--json --timeout 120 get-gait --terrain spiky --ros-args -r /vsr/repertoire/get_gait:=/fastdds_peer/get_gait"
+# wait_for FILE PATTERN SECS : until PATTERN appears in FILE (bounded).
+wait_for() {
+  local end=$((SECONDS + $3))
+  until grep -q "$2" "$1" 2>/dev/null; do
+    (( SECONDS < end )) || return 1
+    sleep 0.2
+  done
+}
+# The peer joins once the nodes are up, as `ros2 service call` would. Observed here: when the
+# Fast DDS participant starts in the same instant as the RustDDS participants, some endpoint
+# matches never happen (about half the runs on a loaded machine); a late joiner matches.
+for n in sim:"sim node up" sim2:"sim node up" opt:"optimiser up" rep:"repertoire up"; do
+  wait_for "$WORK/${n%%:*}.err" "${n#*:}" 60 || fail "start-${n%%:*}: no '${n#*:}' within 60 s"
+done
+sleep 2  # the Spinner creates the parameter services just after the "up" line
+peer_rc=0
+timeout 240 "$PEER" $EP > "$WORK/peer.out" 2>&1 &
+P_peer=$!
+PIDS+=("$P_peer")
+# Ours as a client of the peer's GetGait server (/fastdds_peer/get_gait); started once the
+# peer's server exists (the same late-joiner rule).
+wait_for "$WORK/peer.out" "INFO server up" 30 || fail "peer: no 'server up' within 30 s"
+sleep 2
 start call "$CALL_EXE" --exact fastdds_call_helper --ignored --nocapture --test-threads=1
 P_call=$LAST
-
-peer_rc=0
-timeout 240 "$PEER" $EP || peer_rc=$?
+wait "$P_peer" || peer_rc=$?
+cat "$WORK/peer.out"
 [[ $peer_rc == 0 ]] || fail "peer: exit status $peer_rc"
 
-# vsr call (Rust, ros2-client, Enhanced) got the Fast DDS server's answer.
+# The Rust client (vsr-ros / ros2-client, Enhanced) got the Fast DDS server's answer.
 call_rc=0
 timeout 30 tail --pid="$P_call" -f /dev/null || true
 wait "$P_call" || call_rc=$?
 if [[ $call_rc == 0 ]] && grep -q '"source": "fastdds"' "$WORK/call.out" \
    && grep -q '"archive_id": "fastdds-spiky"' "$WORK/call.out" && grep -q '"fitness": 4.25' "$WORK/call.out"; then
-  pass "rust-client: vsr call got the Fast DDS server's reply (source fastdds, archive fastdds-spiky, fitness 4.25)"
+  pass "rust-client: got the Fast DDS server's reply (source fastdds, archive fastdds-spiky, fitness 4.25)"
 else
-  fail "rust-client: vsr call exit $call_rc, output: $(tr -d '\n' < "$WORK/call.out" | head -c 400) $(tail -n 3 "$WORK/call.err")"
+  fail "rust-client: exit $call_rc, output: $(tr -d '\n' < "$WORK/call.out" | head -c 400) $(tail -n 3 "$WORK/call.err")"
 fi
 
 # The nodes really ran the Enhanced mapping.

@@ -23,6 +23,12 @@ one_run() {  # NAME EXTRA_RECORDER_ARGS... ; then version distro
   stop_node "$sim" || true
   echo "INFO $name: $(summary_of "rec_$name")"
   "$VSR_PYTHON" "$REC/expect_from_summary.py" "$WORK/rec_$name.out" "$WORK/expect_$name.json" "$version" "$distro" || rc=1
+  # The three calls are sequential: the server's REQUEST_RECEIVED (1) then RESPONSE_SENT (2) each.
+  "$VSR_PYTHON" -c "
+import json
+p='$WORK/expect_$name.json'; e=json.load(open(p))
+e['event_kinds']={'/vsr/sim_0/evaluate/_service_event': [1, 2, 1, 2, 1, 2]}
+json.dump(e, open(p, 'w'))" || rc=1
   "$VSR_PYTHON" -c "
 import json,sys
 s=[json.loads(l) for l in open('$WORK/rec_$name.out') if l.startswith('{')][-1]

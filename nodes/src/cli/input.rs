@@ -23,13 +23,9 @@ pub fn terrain(spec: Option<&str>, file: Option<&Path>) -> CliResult<Terrain> {
             let text = std::fs::read_to_string(path).map_err(|e| {
                 CliError::input(format!("cannot read terrain file {}: {e}", path.display()))
             })?;
-            let name = path
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .unwrap_or("file");
-            Terrain::parse_points_csv(name, &text).map_err(|e| {
-                CliError::input(format!("bad terrain file {}: {e}", path.display()))
-            })
+            let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("file");
+            Terrain::parse_points_csv(name, &text)
+                .map_err(|e| CliError::input(format!("bad terrain file {}: {e}", path.display())))
         }
         (spec, None) => {
             let spec = spec.unwrap_or("flat");
@@ -64,9 +60,8 @@ pub fn genomes_file(path: &Path, shape: &Shape) -> CliResult<Vec<Genome>> {
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let g = genome(line, shape).map_err(|e| {
-            CliError::input(format!("{}:{}: {e}", path.display(), lineno + 1))
-        })?;
+        let g = genome(line, shape)
+            .map_err(|e| CliError::input(format!("{}:{}: {e}", path.display(), lineno + 1)))?;
         out.push(g);
     }
     if out.is_empty() {
@@ -115,7 +110,13 @@ mod tests {
     #[test]
     fn genome_rejects_bad_input_with_a_message() {
         let s = Shape::biped();
-        for bad in ["0.1,0.2", "0.1,0.2,0.3,0.4,x", "0.1,0.2,0.3,0.4,1.5", "NaN,0,0,0,0", ""] {
+        for bad in [
+            "0.1,0.2",
+            "0.1,0.2,0.3,0.4,x",
+            "0.1,0.2,0.3,0.4,1.5",
+            "NaN,0,0,0,0",
+            "",
+        ] {
             match genome(bad, &s) {
                 Err(CliError::Input(m)) => assert!(!m.is_empty()),
                 other => panic!("{bad:?} gave {other:?}"),

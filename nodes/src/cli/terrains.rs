@@ -11,7 +11,11 @@ pub fn run(json: bool) -> CliResult {
     let mut out = std::io::stdout().lock();
     for info in Terrain::catalogue() {
         if json {
-            writeln!(out, "{}", serde_json::to_string(&info).map_err(anyhow::Error::from)?)?;
+            writeln!(
+                out,
+                "{}",
+                serde_json::to_string(&info).map_err(anyhow::Error::from)?
+            )?;
         } else {
             writeln!(
                 out,

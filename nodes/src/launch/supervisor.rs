@@ -26,6 +26,9 @@ pub enum SuperviseError {
     },
 }
 
+/// Arguments of the n-th restart (n ≥ 1) from the first start's arguments.
+pub type RestartArgs = fn(&[String], u32) -> Vec<String>;
+
 /// What to run for one child.
 #[derive(Debug, Clone)]
 pub struct ChildSpec {
@@ -36,7 +39,7 @@ pub struct ChildSpec {
     /// Arguments of the first start.
     pub args: Vec<String>,
     /// Arguments of the n-th restart (n ≥ 1), if they differ (the recorder needs a new bag).
-    pub restart_args: Option<fn(&[String], u32) -> Vec<String>>,
+    pub restart_args: Option<RestartArgs>,
     /// Extra environment.
     pub env: Vec<(String, String)>,
 }
@@ -309,20 +312,17 @@ impl Supervisor {
     }
 }
 
-/// SIGTERM to a child that has not been reaped.
+/// SIGTERM to a child that has not been reaped (its PID cannot have been reused). Uses kill(1),
+/// so the crate needs no libc binding.
 fn terminate(c: &Child) {
-    #[cfg(unix)]
-    {
-        if let Ok(pid) = i32::try_from(c.id()) {
-            // SAFETY: kill(2) with a PID of our own unreaped child and a valid signal number.
-            unsafe {
-                libc::kill(pid, libc::SIGTERM);
-            }
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = c;
+    let sent = Command::new("kill")
+        .args(["-TERM", &c.id().to_string()])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status();
+    if !matches!(sent, Ok(s) if s.success()) {
+        tracing::debug!("kill -TERM {} failed: {sent:?}", c.id());
     }
 }
 
@@ -350,25 +350,38 @@ mod tests {
 
     #[test]
     fn restarts_a_crashed_child_and_stops_all() {
-        let sup = Supervisor::start(vec![sh("crasher", "exit 3"), sh("sleeper", "exec sleep 30")])
-            .expect("start");
+        let sup = Supervisor::start(vec![
+            sh("crasher", "exit 3"),
+            sh("sleeper", "exec sleep 30"),
+        ])
+        .expect("start");
         // First restart after 1 s.
         std::thread::sleep(Duration::from_millis(1600));
         let running = sup.running();
         assert!(running.iter().any(|(n, _)| n == "sleeper"));
         let t = Instant::now();
         let report = sup.stop(Duration::from_secs(5));
-        assert!(t.elapsed() < Duration::from_secs(4), "SIGTERM must end sleep");
-        let crasher = report.iter().find(|r| r.name == "crasher").expect("crasher");
+        assert!(
+            t.elapsed() < Duration::from_secs(4),
+            "SIGTERM must end sleep"
+        );
+        let crasher = report
+            .iter()
+            .find(|r| r.name == "crasher")
+            .expect("crasher");
         assert!(crasher.crashes >= 1 && crasher.restarts >= 1, "{report:?}");
-        let sleeper = report.iter().find(|r| r.name == "sleeper").expect("sleeper");
+        let sleeper = report
+            .iter()
+            .find(|r| r.name == "sleeper")
+            .expect("sleeper");
         assert_eq!((sleeper.crashes, sleeper.restarts), (0, 0));
         assert!(sup.running().is_empty());
     }
 
     #[test]
     fn kills_a_child_that_ignores_sigterm() {
-        let sup = Supervisor::start(vec![sh("stubborn", "trap '' TERM; exec sleep 30")]).expect("start");
+        let sup =
+            Supervisor::start(vec![sh("stubborn", "trap '' TERM; exec sleep 30")]).expect("start");
         std::thread::sleep(Duration::from_millis(300));
         let t = Instant::now();
         sup.stop(Duration::from_millis(700));

@@ -92,10 +92,7 @@ pub fn chunk_ranges(n: usize, nodes: usize) -> Vec<std::ops::Range<usize>> {
     }
     let want = (nodes.max(1) * 4).min(n);
     let size = n.div_ceil(want);
-    (0..n)
-        .step_by(size)
-        .map(|s| s..(s + size).min(n))
-        .collect()
+    (0..n).step_by(size).map(|s| s..(s + size).min(n)).collect()
 }
 
 /// A sim node that failed: skipped until `until` while others are available.

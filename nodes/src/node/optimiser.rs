@@ -73,7 +73,10 @@ async fn optimiser_main(argv: Vec<String>) -> anyhow::Result<()> {
             ("max_budget".into(), ParameterValue::Integer(100_000)),
             ("queue_limit".into(), ParameterValue::Integer(16)),
             ("eval_timeout_s".into(), ParameterValue::Double(5.0)),
-            ("eval_timeout_per_gait_s".into(), ParameterValue::Double(2.0)),
+            (
+                "eval_timeout_per_gait_s".into(),
+                ParameterValue::Double(2.0),
+            ),
             ("discover_timeout_s".into(), ParameterValue::Double(20.0)),
             ("store_timeout_s".into(), ParameterValue::Double(30.0)),
             (

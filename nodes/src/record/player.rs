@@ -241,19 +241,23 @@ async fn play_async(
         _ = tokio::time::sleep(delay.saturating_sub(t_wait.elapsed())) => {},
     }
     if args.wait_for_subscribers {
+        // A subscriber per topic in the DDS graph (RustDDS has no matched-subscription query).
+        let unmatched = || {
+            let readers: std::collections::HashSet<String> = dp
+                .discovered_readers()
+                .iter()
+                .map(|r| r.subscription_topic_data.topic_name.clone())
+                .collect();
+            writers
+                .keys()
+                .filter(|t| !readers.contains(&format!("rt{t}")))
+                .count()
+        };
         let t = Instant::now();
-        while !stop.is_triggered()
-            && t.elapsed() < Duration::from_secs(30)
-            && writers
-                .values()
-                .any(|w| w.get_matched_subscriptions().is_empty())
-        {
+        while !stop.is_triggered() && t.elapsed() < Duration::from_secs(30) && unmatched() > 0 {
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
-        if writers
-            .values()
-            .any(|w| w.get_matched_subscriptions().is_empty())
-        {
+        if unmatched() > 0 {
             rn.logger
                 .warn("some topics have no subscriber after 30 s; playing anyway");
         }

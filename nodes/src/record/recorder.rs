@@ -83,6 +83,12 @@ pub struct RecordSummary {
 
 /// Runs the recorder with the process arguments (without the program name).
 pub fn run_record(argv: Vec<String>) -> anyhow::Result<()> {
+    let ours = argv.iter().take_while(|a| *a != "--ros-args");
+    if ours.clone().any(|a| a == "--help" || a == "-h") {
+        use clap::CommandFactory;
+        print!("{}", RecordArgs::command().render_help());
+        return Ok(());
+    }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
