@@ -1,6 +1,6 @@
 # The live robot of a sim node, published every control step on /vsr/robot_state.
 
-# Stamp = sim time; frame_id = the world frame ("vsr_world").
+# Stamp = sim time; frame_id = the world frame ("world").
 std_msgs/Header header
 # Simulated time since the run started, in seconds.
 float64 sim_time

@@ -23,7 +23,9 @@ LAUNCH=("$@")
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 VSR_PYTHON="${VSR_PYTHON:-/work/main/.venv/bin/python}"
 WORK="$(mktemp -d /tmp/vsr-launch-e2e.XXXXXX)"
-export ROS_DOMAIN_ID=23 RUST_LOG="${RUST_LOG:-warn,rustdds=error}"
+export ROS_DOMAIN_ID=23
+# What a user sees: the nodes' own log filter (RUST_LOG unset) unless VSR_TEST_RUST_LOG is given.
+if [[ -n "${VSR_TEST_RUST_LOG:-}" ]]; then export RUST_LOG="$VSR_TEST_RUST_LOG"; else unset RUST_LOG; fi
 FAILS=0 LPID=""
 pass() { echo "PASS $*"; }
 fail() { echo "FAIL $*"; FAILS=$((FAILS + 1)); }
@@ -48,8 +50,9 @@ wait_log() {
   while ! grep -q -- "$1" "$WORK/launch.log" 2>/dev/null; do
     if ! kill -0 "$LPID" 2>/dev/null; then return 1; fi
     sleep 0.5; t=$((t + 1))
-    [[ $t -ge $(($2 * 2)) ]] && return 1
+    if [[ $t -ge $(($2 * 2)) ]]; then return 1; fi
   done
+  return 0
 }
 
 cd "$WORK"

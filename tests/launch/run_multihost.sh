@@ -3,20 +3,21 @@
 # and the optimiser + repertoire in a fourth, joined by veth pairs to a bridge (tests/launch/netns.sh;
 # private addresses 198.18.7.x; every namespace deleted at the end, also on failure).
 #
-#   tests/launch/run_multihost.sh VSR_BIN [BUDGET]
+#   tests/launch/run_multihost.sh VSR_BIN [BUDGET [EPISODE_S]]   (defaults 800, 10)
 #
 # 1. an optimisation (MAP-Elites, seed 7) that uses all three sim nodes;
 # 2. the same seed again, SIGKILL one sim node mid-run: the run completes, work re-sent;
 # 3. the same seed on one sim node (a separate DDS domain);
 # the three stored archives must be identical. Prints PASS/FAIL lines; exit 0 only if all passed.
 set -euo pipefail
-VSR="$1"; BUDGET="${2:-160}"
+VSR="$1"; BUDGET="${2:-800}" EPISODE="${3:-10}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 VSR_PYTHON="${VSR_PYTHON:-/work/main/.venv/bin/python}"
 # shellcheck source=netns.sh
 source "$HERE/netns.sh"
 WORK="$(mktemp -d /tmp/vsr-multihost.XXXXXX)"
-export RUST_LOG="${RUST_LOG:-warn,rustdds=error}" VSR_RUN_SECS=900
+export VSR_RUN_SECS=300
+if [[ -n "${VSR_TEST_RUST_LOG:-}" ]]; then export RUST_LOG="$VSR_TEST_RUST_LOG"; else unset RUST_LOG; fi
 FAILS=0 PIDS=()
 pass() { echo "PASS $*"; }
 fail() { echo "FAIL $*"; FAILS=$((FAILS + 1)); }
@@ -39,16 +40,21 @@ pass "network: $(ip netns list | grep -c "^$NET_PREFIX-") namespaces, bridge + v
 # start NS LOG DOMAIN ARGS... : a vsr node in a namespace, in the background; sets LAST.
 start() {
   local ns="$1" log="$2" dom="$3"; shift 3
-  ROS_DOMAIN_ID="$dom" in_ns "$ns" "$VSR" "$@" >"$WORK/$log.out" 2>"$WORK/$log.err" &
+  # A simple command, so $! is the node itself (ip netns exec execs it, no fork).
+  ROS_DOMAIN_ID="$dom" ip netns exec "$NET_PREFIX-$ns" "$VSR" "$@" >"$WORK/$log.out" 2>"$WORK/$log.err" &
   LAST=$!; PIDS+=("$LAST")
 }
-COMMON=(-p episode_s:=3)
+COMMON=(-p "episode_s:=$EPISODE")
 start opt optimiser 31 node optimiser --ros-args "${COMMON[@]}" -p eval_timeout_s:=3 -p eval_timeout_per_gait_s:=1
 start opt repertoire 31 node repertoire --ros-args -p "store:=$WORK/store" -p eval_timeout_s:=5
 declare -A SIM
 for i in 1 2 3; do
   start "s$i" "sim_$i" 31 node sim --id "$i" --ros-args "${COMMON[@]}" -p live:=false -p publish_clock:=false
   SIM[$i]=$LAST
+done
+sleep 0.5
+for i in 1 2 3; do
+  grep -q "node" "/proc/${SIM[$i]}/cmdline" 2>/dev/null || { fail "pid ${SIM[$i]} is not sim_$i"; exit 1; }
 done
 # one-node reference on its own domain
 start opt optimiser_ref 32 node optimiser --ros-args "${COMMON[@]}" -p eval_timeout_s:=3 -p eval_timeout_per_gait_s:=1
@@ -110,7 +116,7 @@ def archive(resp, store):
 ref = archive("ref.json", "store_ref")
 a3 = archive("run3.json", "store")
 ak = archive("kill.json", "store")
-print("elites", len(ref.get("cells", ref)) if isinstance(ref, dict) else len(ref))
+print("elites", len(ref["elites"]), "best", max(e["fitness"] for e in ref["elites"]))
 print("three_nodes_equal", a3 == ref)
 print("killed_equal", ak == ref)
 PY

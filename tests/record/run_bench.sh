@@ -2,7 +2,8 @@
 # Recorder throughput: a sim node publishing robot state (and markers, /clock) at full rate
 # (publish_hz 1000, the node's maximum) for DURATION s (default 10); prints messages/s and MB/s
 # from the recorder's summary and fails on any dropped robot_state (sequence-number gap) or write
-# error. Usage: run_bench.sh BIN_DIR [DURATION]
+# error. VSR_BENCH_SIMS=N runs N sim nodes on the same topics (only the first publishes /clock).
+# Usage: run_bench.sh BIN_DIR [DURATION]
 set -euo pipefail
 if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then exec "$(dirname "$0")/../interop/in_netns.sh" "$0" "$@"; fi
 source "$(dirname "$0")/../interop/common.sh"
@@ -10,14 +11,17 @@ source "$(dirname "$0")/lib.sh"
 BIN="$1"
 DUR="${2:-10}"
 need_python json
-start_node sim 120 "$BIN/sim_node" --id 0 --ros-args -p publish_hz:=1000.0
-SIM=$LAST_PID
+SIMS=()
+for ((k = 0; k < ${VSR_BENCH_SIMS:-1}; k++)); do
+  start_node "sim$k" 120 "$BIN/sim_node" --id "$k" --ros-args -p publish_hz:=1000.0 -p publish_clock:=$([[ $k == 0 ]] && echo true || echo false)
+  SIMS+=("$LAST_PID")
+done
 sleep 1
 start_node rec 120 "$BIN/recorder" --out "$WORK/bag" --duration "$DUR" --no-discovery
 REC_PID=$LAST_PID
 rc=0
 wait "$REC_PID" || { echo "FAIL recorder exit code"; rc=1; }
-stop_node "$SIM" || true
+for p in "${SIMS[@]}"; do stop_node "$p" || true; done
 S="$(summary_of rec)"
 "$VSR_PYTHON" - "$S" <<'PY' || rc=1
 import json, sys
