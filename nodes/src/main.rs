@@ -42,6 +42,18 @@ enum Command {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
+    /// Record every topic and service call of the suite into a rosbag2 MCAP bag (`bags/<timestamp>/`).
+    Record {
+        /// Recorder options (`vsr record --help`) and `--ros-args …`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// Inspect, recover or replay a bag: `vsr bag info|recover|play BAG …`.
+    Bag {
+        /// The subcommand and its arguments (`vsr bag --help`).
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
     /// Run the paper's protocol (optimise, transfer, figures, claims) from a TOML config.
     Experiment(cli::experiment::ExperimentArgs),
 }
@@ -75,6 +87,10 @@ fn main() {
             };
             r.map_err(CliError::Runtime)
         }
+        Command::Record { args } => {
+            vsr_nodes::record::run_record(args.clone()).map_err(CliError::Runtime)
+        }
+        Command::Bag { args } => vsr_nodes::record::run_bag(args.clone()),
         Command::Call { args } => {
             vsr_nodes::node::run_call(args.clone()).map_err(CliError::Runtime)
         }

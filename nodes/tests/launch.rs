@@ -85,3 +85,21 @@ fn launch_end_to_end() {
     assert!(stdout.contains("PASS rosbags reads the bag"));
     assert!(stdout.contains("0 failed"));
 }
+
+#[test]
+fn launch_scripts_install_suite_workers() {
+    let bin = Path::new(env!("CARGO_BIN_EXE_vsr"))
+        .parent()
+        .expect("bin dir")
+        .to_path_buf();
+    let out = Command::new(root().join("tests/launch/run_scripts.sh"))
+        .arg(&bin)
+        .output()
+        .expect("run tests/launch/run_scripts.sh");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{stdout}");
+    eprintln!("{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "run_scripts.sh failed");
+    assert!(stdout.contains("PASS SIGTERM to suite.sh and workers.sh: no process left"));
+    assert!(stdout.contains("0 failed"));
+}

@@ -24,12 +24,15 @@ FAILS=0 PIDS=()
 pass() { echo "PASS $*"; }
 fail() { echo "FAIL $*"; FAILS=$((FAILS + 1)); }
 # PIDs of processes that carry this run's marker in their environment (our descendants).
+# Bash builtins only, so the scan itself starts no marked process.
 marked() {
-  local f p
+  local f p kv
   for f in /proc/[0-9]*/environ; do
     p="${f#/proc/}"; p="${p%/environ}"
     [[ "$p" == "$$" || "$p" == "$BASHPID" ]] && continue
-    tr '\0' '\n' <"$f" 2>/dev/null | grep -qx "VSR_SCRIPTS_TEST_MARK=$VSR_SCRIPTS_TEST_MARK" && echo "$p"
+    while IFS= read -r -d '' kv; do
+      if [[ "$kv" == "VSR_SCRIPTS_TEST_MARK=$VSR_SCRIPTS_TEST_MARK" ]]; then echo "$p"; break; fi
+    done <"$f" 2>/dev/null || true
   done
   return 0
 }
@@ -37,7 +40,7 @@ cleanup() {
   local p
   for p in "${PIDS[@]:-}"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null || true; done
   for p in "${PIDS[@]:-}"; do [[ -n "$p" ]] && wait "$p" 2>/dev/null || true; done
-  [[ $FAILS -gt 0 ]] && { for f in "$WORK"/*.log; do echo "---- $f"; tail -n 20 "$f"; done; }
+  if [[ $FAILS -gt 0 ]]; then for f in "$WORK"/*.log; do echo "---- $f"; tail -n 20 "$f"; done; fi
   rm -rf "$WORK"
 }
 trap cleanup EXIT
@@ -72,14 +75,13 @@ PY
 )
 [[ "$found" == "['vsr_nodes', 'vsr_msgs'] "*"missing: [] True" ]] && pass "ros2-run lookup finds sim_node; launch file executables installed: $found" \
   || { [[ "$found" == *"'recorder'"*"missing: ['recorder']"* ]] && echo "INFO recorder not built in $BIN"; fail "ament lookup: $found"; }
-"$P/lib/vsr_nodes/sim_node" --id 1 --ros-args --help >/dev/null 2>&1 || true
 . "$P/setup.sh"
 [[ "$(command -v vsr)" == "$P/bin/vsr" && ":$AMENT_PREFIX_PATH:" == *":$P:"* ]] && pass "setup.sh puts PREFIX on PATH and AMENT_PREFIX_PATH" || fail "setup.sh"
 
 # 2. suite.sh
 "$SCRIPTS/suite.sh" --bin "$BIN" --store "$WORK/store" --episode 3 --no-record >"$WORK/suite.log" 2>&1 &
 SUITE=$!; PIDS+=("$SUITE")
-if "$BIN/vsr" call list-archives --timeout 60 >"$WORK/list.log" 2>&1; then pass "suite.sh: repertoire answers list_archives"; else fail "suite.sh: no list_archives answer"; fi
+if "$BIN/vsr" call list-archives --timeout 60 >"$WORK/list.log" 2>&1; then pass "suite.sh: repertoire answers list_archives"; else fail "suite.sh: no list_archives answer: $(tail -n 2 "$WORK/list.log")"; fi
 if "$BIN/vsr" call optimise --terrain flat --budget 40 --batch 20 --seed 1 --json --timeout 120 >"$WORK/opt.log" 2>&1 \
    && grep -q '/vsr/sim_1/evaluate=' "$WORK/opt.log" && grep -q '/vsr/sim_2/evaluate=' "$WORK/opt.log"; then
   pass "suite.sh: an optimisation runs on both sim nodes and is stored"
@@ -108,7 +110,7 @@ fi
 for p in "$WORKERS" "$SUITE"; do kill -TERM "$p"; done
 for p in "$WORKERS" "$SUITE"; do wait "$p" 2>/dev/null || true; done
 PIDS=()
-left=$(marked | tr '\n' ' ')
+left=$(marked)
 [[ -z "$left" ]] && pass "SIGTERM to suite.sh and workers.sh: no process left" || fail "left running: $left"
 echo "$FAILS failed"
 [[ $FAILS == 0 ]]

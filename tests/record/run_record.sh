@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Records a live run (a sim node publishing robot state, markers and /clock; evaluate calls from a
+# Records a live run (a sim node publishing robot state, markers and /clock at its full rate,
+# publish_hz 1000; evaluate calls from a
 # Cyclone DDS peer, whose service events our server publishes), then opens the bag with rosbags
 # (Reader, AnyReader) and mcap + mcap_ros2 (tests/bag/check_bag.py), expecting the counts the
-# recorder reported. Then the same with --humble --zstd. Usage: run_record.sh BIN_DIR
+# recorder reported. Then the same at 100 Hz with --humble --zstd. Usage: run_record.sh BIN_DIR
 set -euo pipefail
 if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then exec "$(dirname "$0")/../interop/in_netns.sh" "$0" "$@"; fi
 source "$(dirname "$0")/../interop/common.sh"
@@ -10,9 +11,9 @@ source "$(dirname "$0")/lib.sh"
 BIN="$1"
 need_python cyclonedds rosbags mcap mcap_ros2 numpy ruamel.yaml
 rc=0
-one_run() {  # NAME EXTRA_RECORDER_ARGS... ; then version distro
-  local name="$1" version="$2" distro="$3"; shift 3
-  start_node "sim_$name" 60 "$BIN/sim_node" --id 0 --ros-args -p publish_hz:=100.0 -p episode_s:=5.0
+one_run() {  # NAME VERSION DISTRO HZ EXTRA_RECORDER_ARGS...
+  local name="$1" version="$2" distro="$3" hz="$4"; shift 4
+  start_node "sim_$name" 60 "$BIN/sim_node" --id 0 --ros-args -p publish_hz:="$hz" -p episode_s:=5.0
   local sim=$LAST_PID
   start_node "rec_$name" 60 "$BIN/recorder" --out "$WORK/bag_$name" "$@"
   local rec=$LAST_PID
@@ -50,7 +51,7 @@ sys.exit(0 if ok and ev==6 and g==0 else 1)
   fi
   if [[ $rc != 0 ]]; then show_log "rec_$name"; show_log "sim_$name"; fi
 }
-one_run jazzy 9 jazzy
-one_run humble 8 humble --humble --zstd
+one_run jazzy 9 jazzy 1000.0
+one_run humble 8 humble 100.0 --humble --zstd
 grep -q "compression: zstd" "$WORK/info_humble.txt" && echo "PASS humble-zstd-chunks" || { echo "FAIL humble-zstd-chunks"; rc=1; }
 exit $rc

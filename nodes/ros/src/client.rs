@@ -50,6 +50,12 @@ where
     Req: Message + 'static,
     Resp: Message + 'static,
 {
+    // Registers this service's client-side event writer for `call` (service introspection).
+    let _ = crate::introspection::for_service(
+        &context.domain_participant(),
+        service,
+        crate::introspection::Role::Client,
+    );
     let by_graph = async {
         while !graph::service_server_present(context, service) {
             tokio::time::sleep(Duration::from_millis(50)).await;
@@ -78,17 +84,37 @@ pub async fn call<Req, Resp>(
     timeout: Duration,
 ) -> Result<Resp, CallError>
 where
-    Req: Message + 'static,
+    Req: Message + Clone + 'static,
     Resp: Message + 'static,
 {
-    match tokio::time::timeout(timeout, client.async_call_service(request)).await {
+    let intro = crate::introspection::get(service, crate::introspection::Role::Client);
+    let exchange = async {
+        let Some(i) = &intro else {
+            return client
+                .async_call_service(request)
+                .await
+                .map_err(|e| format!("{e:?}"));
+        };
+        let id = client
+            .async_send_request(request.clone())
+            .await
+            .map_err(|e| format!("{e:?}"))?;
+        i.request_sent(&id, &request);
+        let resp = client
+            .async_receive_response(id)
+            .await
+            .map_err(|e| format!("{e:?}"))?;
+        i.response_received(&id, &resp);
+        Ok(resp)
+    };
+    match tokio::time::timeout(timeout, exchange).await {
         Err(_) => Err(CallError::Timeout {
             service: service.to_string(),
             waited: timeout,
         }),
-        Ok(Err(e)) => Err(CallError::Failed {
+        Ok(Err(reason)) => Err(CallError::Failed {
             service: service.to_string(),
-            reason: format!("{e:?}"),
+            reason,
         }),
         Ok(Ok(r)) => Ok(r),
     }

@@ -111,6 +111,11 @@ pub async fn serve<Req, Resp, H, Fut>(
     Fut: Future<Output = Resp> + Send + 'static,
 {
     let service = bad.service.clone();
+    let intro = crate::introspection::for_service(
+        &bad.participant,
+        &service,
+        crate::introspection::Role::Server,
+    );
     let stream = server.receive_request_stream();
     futures::pin_mut!(stream);
     loop {
@@ -121,7 +126,11 @@ pub async fn serve<Req, Resp, H, Fut>(
         match item {
             None => break,
             Some(Ok((id, req))) => {
+                if let Some(i) = &intro {
+                    i.request_received(&id, &req);
+                }
                 let fut = handler(req);
+                let intro = intro.clone();
                 let srv = Arc::clone(&server);
                 let lg = Arc::clone(&logger);
                 let name = service.clone();
@@ -133,6 +142,9 @@ pub async fn serve<Req, Resp, H, Fut>(
                             failure(format!("internal error while serving {name}: {e}"))
                         }
                     };
+                    if let Some(i) = &intro {
+                        i.response_sent(&id, &resp);
+                    }
                     if let Err(e) = srv.async_send_response(id, resp).await {
                         lg.warn(format!("{name}: cannot send response: {e:?}"));
                     }

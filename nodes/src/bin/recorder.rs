@@ -1,14 +1,7 @@
 //! The recorder node `/vsr/recorder` (same as `vsr record`); `recorder bag …` runs `vsr bag …`.
 //!
-//! Until the lib exports `vsr_nodes::record`, this executable compiles the module itself.
 
-/// The CLI error type the module reports with (the lib's).
-mod cli {
-    pub use vsr_nodes::cli::CliError;
-}
-#[allow(dead_code, unused_imports)]
-#[path = "../record/mod.rs"]
-mod record;
+use vsr_nodes::record;
 
 fn main() -> std::process::ExitCode {
     let mut argv: Vec<String> = std::env::args().skip(1).collect();

@@ -503,6 +503,20 @@ mod tests {
     }
 
     #[test]
+    fn chunks_cover_the_batch_once_in_order() {
+        for n in [1usize, 2, 5, 19, 20, 21, 100] {
+            for nodes in [1usize, 2, 3, 4, 16] {
+                let r = chunk_ranges(n, nodes);
+                let flat: Vec<usize> = r.iter().flat_map(|c| c.clone()).collect();
+                assert_eq!(flat, (0..n).collect::<Vec<_>>(), "n={n} nodes={nodes}");
+                assert!(r.iter().all(|c| !c.is_empty()));
+                assert!(r.len() <= (4 * nodes).max(1));
+            }
+        }
+        assert!(chunk_ranges(0, 3).is_empty());
+    }
+
+    #[test]
     fn failures_carry_the_message() {
         let r = GetGaitResponse::failure("unknown terrain".into());
         assert!(!r.ok && r.message == "unknown terrain");

@@ -213,6 +213,7 @@ pub fn service_kinds() -> Vec<Box<dyn ServiceKind>> {
         kind::<vsr_msgs::ListArchives>(),
         kind::<vsr_msgs::GetArchive>(),
         kind::<vsr_msgs::RunGait>(),
+        kind::<vsr_msgs::StoreArchive>(),
     ]
 }
 
