@@ -28,6 +28,8 @@ enum Command {
     Bench(cli::bench::BenchArgs),
     /// Render a gait (GIF, animated SVG, strobe PNG) or an archive map (PNG).
     Render(cli::render::RenderArgs),
+    /// The whole suite on this host: sim nodes, optimiser, repertoire, recorder; bootstraps repertoires.
+    Launch(vsr_nodes::launch::LaunchArgs),
     /// Run a ROS 2 node of the suite: `vsr node sim|optimiser|repertoire [--ros-args …]`.
     Node {
         /// Which node.
@@ -87,6 +89,7 @@ fn main() {
             };
             r.map_err(CliError::Runtime)
         }
+        Command::Launch(a) => vsr_nodes::launch::run_launch(a).map_err(CliError::Runtime),
         Command::Record { args } => {
             vsr_nodes::record::run_record(args.clone()).map_err(CliError::Runtime)
         }

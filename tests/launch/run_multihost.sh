@@ -7,8 +7,9 @@
 #
 # 1. an optimisation (MAP-Elites, seed 7) that uses all three sim nodes;
 # 2. the same seed again, SIGKILL one sim node mid-run: the run completes, work re-sent;
-# 3. the same seed on one sim node (a separate DDS domain);
-# the three stored archives must be identical. Prints PASS/FAIL lines; exit 0 only if all passed.
+# 3. the same seed, SIGTERM another sim node mid-run (it leaves the graph);
+# 4. the same seed on one sim node (a separate DDS domain);
+# the four stored archives must be identical. Prints PASS/FAIL lines; exit 0 only if all passed.
 set -euo pipefail
 VSR="$1"; BUDGET="${2:-800}" EPISODE="${3:-10}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -100,6 +101,18 @@ else
   fail "run with a killed node failed: $(cat "$WORK/kill.json" "$WORK/kill.json.err")"
 fi
 
+# Same seed; SIGTERM sim_3 mid-run (it leaves the graph cleanly: its chunk, if unanswered, is
+# taken back when the graph shows it gone).
+optimise 31 "$WORK/term.json" &
+CALL=$!
+sleep "$(echo "$t3 / 3" | bc -l)"
+kill -TERM "${SIM[3]}"
+if wait "$CALL"; then
+  pass "sim_3 stopped (SIGTERM) mid-run: the run completed: $(field "$WORK/term.json" message)"
+else
+  fail "run with a stopped node failed: $(cat "$WORK/term.json" "$WORK/term.json.err")"
+fi
+
 if optimise 32 "$WORK/ref.json"; then
   pass "1 node (reference, domain 32): $(field "$WORK/ref.json" message)"
 else
@@ -116,13 +129,16 @@ def archive(resp, store):
 ref = archive("ref.json", "store_ref")
 a3 = archive("run3.json", "store")
 ak = archive("kill.json", "store")
+at = archive("term.json", "store")
 print("elites", len(ref["elites"]), "best", max(e["fitness"] for e in ref["elites"]))
 print("three_nodes_equal", a3 == ref)
 print("killed_equal", ak == ref)
+print("stopped_equal", at == ref)
 PY
 ) || true
 echo "INFO $cmp_out" | tr '\n' ' '; echo
 [[ "$cmp_out" == *"three_nodes_equal True"* ]] && pass "archive with 3 nodes == archive with 1 node" || fail "3-node archive differs from the 1-node archive"
 [[ "$cmp_out" == *"killed_equal True"* ]] && pass "archive with a node killed == archive with 1 node" || fail "killed-run archive differs from the 1-node archive"
+[[ "$cmp_out" == *"stopped_equal True"* ]] && pass "archive with a node stopped == archive with 1 node" || fail "stopped-run archive differs from the 1-node archive"
 echo "$FAILS failed"
 [[ $FAILS == 0 ]]

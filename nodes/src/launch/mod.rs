@@ -8,7 +8,9 @@
 //! `--bootstrap-budget` evaluations), showing progress; then it reports the flat terrain so the
 //! live robot runs the served gait, prints how to call the suite, and serves until Ctrl-C,
 //! SIGTERM or `--duration`. A child that dies is reported and restarted with backoff; on stop
-//! every child gets SIGTERM, and SIGKILL after `--grace` seconds.
+//! every child gets SIGTERM, and SIGKILL after `--grace` seconds. Children run in their own process
+//! groups (a terminal's Ctrl-C reaches only the launcher, which stops them in order); with
+//! `--duration` they also get `VSR_RUN_SECS` as a backstop should the launcher itself be killed.
 
 pub mod bootstrap;
 pub mod supervisor;
@@ -215,7 +217,16 @@ pub fn run_launch(a: &LaunchArgs) -> anyhow::Result<()> {
     let stop = vsr_ros::Shutdown::new();
     let stop2 = stop.clone();
     let stopper = rt.spawn(async move { vsr_ros::shutdown::wait_for_stop(&stop2, duration).await });
-    let sup = Supervisor::start(plan(a, &exe, &bag))?;
+    let mut children = plan(a, &exe, &bag);
+    if let Some(d) = duration {
+        // Backstop: with a time limit the children stop by themselves even if the launcher is
+        // SIGKILLed (they run in their own process groups, so nothing else would stop them).
+        let limit = (d + grace + Duration::from_secs(30)).as_secs_f64();
+        for c in &mut children {
+            c.env.push(("VSR_RUN_SECS".into(), format!("{limit:.0}")));
+        }
+    }
+    let sup = Supervisor::start(children)?;
     sup.say(&format!(
         "suite starting: {} sim node(s), optimiser, repertoire (store {}){}",
         a.sims,
