@@ -31,8 +31,11 @@ pub fn init_tracing(ros_level: Option<&str>) {
     let level = ros_level.and_then(tracing_level).unwrap_or("info");
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_filter(level)));
+    // Colour only on a terminal: under `vsr launch` or a log file the escapes are noise.
+    let ansi = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
+        .with_ansi(ansi)
         .with_writer(std::io::stderr)
         .with_target(false)
         .try_init();
