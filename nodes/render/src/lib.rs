@@ -345,14 +345,15 @@ pub fn voxel_colour(t: f64) -> [u8; 3] {
         [244.0, 154.0, 123.0],
         [180.0, 4.0, 38.0],
     ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.5
-    } * 4.0;
+    ramp(&STOPS, if t.is_finite() { t } else { 0.5 })
+}
+
+/// Linear interpolation through five evenly spaced colour stops at `t` ∈ [0, 1] (clamped).
+fn ramp(stops: &[[f64; 3]; 5], t: f64) -> [u8; 3] {
+    let t = t.clamp(0.0, 1.0) * 4.0;
     let i = (t.floor() as usize).min(3);
     let f = t - i as f64;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let (a, b) = (stops[i], stops[i + 1]);
     let l = |k: usize| (a[k] + (b[k] - a[k]) * f).round() as u8;
     [l(0), l(1), l(2)]
 }
@@ -395,16 +396,7 @@ pub fn viridis(t: f64) -> [u8; 3] {
         [94.0, 201.0, 98.0],
         [253.0, 231.0, 37.0],
     ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    } * 4.0;
-    let i = (t.floor() as usize).min(3);
-    let f = t - i as f64;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    let l = |k: usize| (a[k] + (b[k] - a[k]) * f).round() as u8;
-    [l(0), l(1), l(2)]
+    ramp(&STOPS, if t.is_finite() { t } else { 0.0 })
 }
 
 /// Fixed colours of the pictures.
