@@ -12,12 +12,10 @@ fn workspace() -> PathBuf {
 
 fn python() -> String {
     std::env::var("VSR_PYTHON").unwrap_or_else(|_| {
-        let local = workspace().join(".venv/bin/python");
-        if local.exists() {
-            local.to_string_lossy().into_owned()
-        } else {
-            "/work/main/.venv/bin/python".into()
-        }
+        workspace()
+            .join(".venv/bin/python")
+            .to_string_lossy()
+            .into_owned()
     })
 }
 

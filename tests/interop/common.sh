@@ -3,7 +3,7 @@
 # background (PIDs kept, only those PIDs killed; every node also exits by itself via VSR_RUN_SECS).
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-VSR_PYTHON="${VSR_PYTHON:-/work/main/.venv/bin/python}"
+VSR_PYTHON="${VSR_PYTHON:-$HERE/../../.venv/bin/python}"
 WORK="$(mktemp -d /tmp/vsr-interop.XXXXXX)"
 if [[ "${VSR_INTEROP_UNICAST:-0}" == 1 ]]; then
   cat > "$WORK/cyclone.xml" <<XML

@@ -21,7 +21,7 @@ ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
 VSR="$1"; shift
 LAUNCH=("$@")
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-VSR_PYTHON="${VSR_PYTHON:-/work/main/.venv/bin/python}"
+VSR_PYTHON="${VSR_PYTHON:-$HERE/../../.venv/bin/python}"
 WORK="$(mktemp -d /tmp/vsr-launch-e2e.XXXXXX)"
 export ROS_DOMAIN_ID=23
 # What a user sees: the nodes' own log filter (RUST_LOG unset) unless VSR_TEST_RUST_LOG is given.

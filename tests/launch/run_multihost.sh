@@ -13,7 +13,7 @@
 set -euo pipefail
 VSR="$1"; BUDGET="${2:-800}" EPISODE="${3:-10}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-VSR_PYTHON="${VSR_PYTHON:-/work/main/.venv/bin/python}"
+VSR_PYTHON="${VSR_PYTHON:-$HERE/../../.venv/bin/python}"
 # shellcheck source=netns.sh
 source "$HERE/netns.sh"
 WORK="$(mktemp -d /tmp/vsr-multihost.XXXXXX)"

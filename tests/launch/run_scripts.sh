@@ -16,7 +16,7 @@ ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
 BIN="$(cd "$1" && pwd)"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 SCRIPTS="$HERE/../../launch-scripts"
-VSR_PYTHON="${VSR_PYTHON:-/work/main/.venv/bin/python}"
+VSR_PYTHON="${VSR_PYTHON:-$HERE/../../.venv/bin/python}"
 WORK="$(mktemp -d /tmp/vsr-scripts.XXXXXX)"
 export ROS_DOMAIN_ID=27 VSR_SCRIPTS_TEST_MARK="$$-$RANDOM"
 unset RUST_LOG

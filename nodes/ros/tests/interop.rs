@@ -1,7 +1,7 @@
 //! vsr-ros against an independent DDS: runs `tests/interop/run_plumbing.sh` (a private network
 //! namespace, the `plumbing_demo` example as the node, a Python `cyclonedds` peer with the
 //! rmw_cyclonedds conventions). Fails — never skips — when Python, cyclonedds or `unshare` is
-//! missing. `VSR_PYTHON` selects the interpreter (default `/work/main/.venv/bin/python`, else
+//! missing. `VSR_PYTHON` selects the interpreter (default
 //! `<workspace>/.venv/bin/python`).
 
 use std::path::{Path, PathBuf};
@@ -13,12 +13,10 @@ fn workspace() -> PathBuf {
 
 fn python() -> String {
     std::env::var("VSR_PYTHON").unwrap_or_else(|_| {
-        let local = workspace().join(".venv/bin/python");
-        if local.exists() {
-            local.to_string_lossy().into_owned()
-        } else {
-            "/work/main/.venv/bin/python".into()
-        }
+        workspace()
+            .join(".venv/bin/python")
+            .to_string_lossy()
+            .into_owned()
     })
 }
 
