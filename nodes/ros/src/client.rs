@@ -37,8 +37,8 @@ pub enum CallError {
 
 /// Waits until the service's server is there: ros2-client's match tracking (needs a running
 /// Spinner, and misses matches that happened before the Spinner listened), or else the DDS graph
-/// showing the server's request reader and reply writer, plus a short grace period for both sides
-/// to finish matching (otherwise the first reply can go to nobody).
+/// showing the server's request reader and reply writer, plus a 2-s grace period for both sides
+/// to finish matching (otherwise the first request or reply can go to nobody).
 pub async fn wait_for_service<Req, Resp>(
     client: &Client<Req, Resp>,
     node: &Node,
@@ -60,7 +60,10 @@ where
         while !graph::service_server_present(context, service) {
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
-        tokio::time::sleep(Duration::from_millis(500)).await;
+        // The server's side of discovery can lag ours: a request sent before the server's reader
+        // has matched our writer is lost (volatile QoS). 0.5 s was seen to be too short on a busy
+        // 2-core machine (a `vsr call evaluate` got no reply); 2 s has not been.
+        tokio::time::sleep(Duration::from_millis(2000)).await;
     };
     let waited = async {
         tokio::select! {
