@@ -5,7 +5,7 @@
 //! `get_gait`, `evaluate` and the parameter services, subscribing to `/vsr/robot_state`, sending
 //! Cyclone-style requests (a mapping mismatch) and serving a `GetGait` of its own that `vsr call`
 //! calls (in-process, `vsr_nodes::node::run_call`, by this test binary re-run inside the namespace:
-//! see [`fastdds_call_helper`]). Once with `RMW_IMPLEMENTATION=rmw_fastrtps_cpp`, once with it unset
+//! see `fastdds_call_helper`). Once with `RMW_IMPLEMENTATION=rmw_fastrtps_cpp`, once with it unset
 //! (the default).
 //! Fails — never skips — when Fast DDS, fastddsgen, cmake, a C++ compiler or `unshare` is missing.
 
@@ -153,6 +153,10 @@ fn scenario(rmw: &str, domain: &str) {
 
 #[test]
 fn fastdds_peer_against_nodes_rmw_fastrtps() {
+    // tests/fastdds/run.sh re-enters this test binary here as the Rust client of the peer.
+    if std::env::var("VSR_FASTDDS_ROLE").as_deref() == Ok("client") {
+        return fastdds_call_helper();
+    }
     scenario("rmw_fastrtps_cpp", "29");
 }
 
@@ -162,15 +166,14 @@ fn fastdds_peer_against_nodes_rmw_unset() {
 }
 
 /// Not a test of its own: `tests/fastdds/run.sh` runs this test binary with
-/// `--exact fastdds_call_helper --ignored` inside its network namespace. It is the Rust client of
+/// `VSR_FASTDDS_ROLE=client … --exact fastdds_peer_against_nodes_rmw_fastrtps` inside its network
+/// namespace. It is the Rust client of
 /// the Fast DDS peer's server: a vsr-ros node (mapping from `RMW_IMPLEMENTATION`, so Enhanced)
 /// calls `/fastdds_peer/get_gait` (`vsr_msgs/srv/GetGait`) and prints the reply as JSON. It waits
 /// with ros2-client's own match tracking (request writer and reply reader both matched), not
 /// with the DDS graph: a request written before the writer has matched the server's reader is
 /// lost (volatile), and seeing the server on the graph does not mean that. Run any other way it
 /// fails.
-#[test]
-#[ignore = "run by tests/fastdds/run.sh inside its network namespace"]
 fn fastdds_call_helper() {
     use std::time::Duration;
     use vsr_msgs::{GetGaitRequest, GetGaitResponse};

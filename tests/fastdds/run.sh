@@ -5,7 +5,7 @@
 # ros2-client) client of the peer's server. Runs in a private network namespace with loopback only.
 # Usage: run.sh BIN_DIR PEER CALL_EXE
 #   BIN_DIR holds sim_node, optimiser_node and repertoire_node; CALL_EXE is the test binary of
-#   nodes/tests/fastdds.rs, whose ignored helper test `fastdds_call_helper` is that Rust client.
+#   nodes/tests/fastdds.rs, which, re-entered with VSR_FASTDDS_ROLE=client, is that Rust client.
 # Prints PASS/FAIL lines; exits non-zero if any check failed.
 set -euo pipefail
 if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then
@@ -88,7 +88,7 @@ PIDS+=("$P_peer")
 # peer's server exists (the same late-joiner rule).
 wait_for "$WORK/peer.out" "INFO server up" 30 || fail "peer: no 'server up' within 30 s"
 sleep 2
-start call "$CALL_EXE" --exact fastdds_call_helper --ignored --nocapture --test-threads=1
+start call env VSR_FASTDDS_ROLE=client "$CALL_EXE" --exact fastdds_peer_against_nodes_rmw_fastrtps --nocapture --test-threads=1
 P_call=$LAST
 wait "$P_peer" || peer_rc=$?
 cat "$WORK/peer.out"

@@ -1,8 +1,8 @@
 //! Crash safety: a recorder killed with SIGKILL loses at most the last second; `recover`
 //! makes the rest readable by us and by rosbags / mcap_ros2.
 //!
-//! The writer runs in a child process: this test binary re-executed with the ignored helper
-//! test `kill_writer_child` and `VSR_BAG_KILL_CHILD_DIR` set.
+//! The writer runs in a child process: this test binary re-executed on `kill_and_recover` with
+//! `VSR_BAG_KILL_CHILD_DIR` set, which makes that run the writer instead of the test.
 
 mod common;
 
@@ -15,11 +15,8 @@ use vsr_msgs::{GetGait, GetGaitRequest, GetGaitResponse, RobotState};
 const CHILD_ENV: &str = "VSR_BAG_KILL_CHILD_DIR";
 const STEP_NS: u64 = 5_000_000;
 
-#[test]
-#[ignore = "helper: the child process of kill_and_recover (runs until killed)"]
-fn kill_writer_child() {
-    let dir = std::env::var_os(CHILD_ENV)
-        .expect("run by kill_and_recover, which sets VSR_BAG_KILL_CHILD_DIR");
+/// The child: writes messages into `dir` until it is killed.
+fn kill_writer_child(dir: std::ffi::OsString) {
     let w = BagWriter::create(&dir, BagWriterOptions::default()).expect("create");
     let robot = w
         .add_topic_for::<RobotState>("/vsr/robot_state", &[QosProfile::default()])
@@ -76,6 +73,9 @@ impl Drop for KillOnDrop {
 
 #[test]
 fn kill_and_recover() {
+    if let Some(dir) = std::env::var_os(CHILD_ENV) {
+        return kill_writer_child(dir);
+    }
     let py = python(); // fail early if the independent readers are missing
     drop(py);
     let tmp = tempfile::tempdir().expect("tmp");
@@ -83,9 +83,8 @@ fn kill_and_recover() {
     let exe = std::env::current_exe().expect("test exe");
     let child = Command::new(exe)
         .args([
-            "kill_writer_child",
+            "kill_and_recover",
             "--exact",
-            "--ignored",
             "--nocapture",
             "--test-threads=1",
         ])
