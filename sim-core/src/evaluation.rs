@@ -13,7 +13,8 @@ use thiserror::Error;
 
 use crate::controller::{Gait, GeneMapping, Genome};
 use crate::physics::body::Corner;
-use crate::physics::world::{World, NE, NW, SW};
+use crate::physics::lanes::LANES;
+use crate::physics::world::{RobotView, World, NE, NW, SW};
 use crate::preset::Preset;
 use crate::robot::Shape;
 use crate::terrain::Terrain;
@@ -144,19 +145,127 @@ pub struct Evaluation {
     pub trace: Option<Trace>,
 }
 
-/// A live robot on a terrain, stepped one `dt` at a time (for the ROS simulation node and tests).
+/// Robots of one [`World`] and their controllers: the driver shared by [`Simulation`] (one lane)
+/// and [`evaluate_pack`] (up to [`LANES`]).
 #[derive(Debug, Clone)]
-pub struct Simulation {
+struct Pack {
     world: World,
-    gait: Gait,
+    gaits: Vec<Gait>,
     mapping: GeneMapping,
     columns: Vec<usize>,
-    controls: Vec<f64>,
+    controls: Vec<Vec<f64>>,
+    column_u: Vec<f64>,
     t: f64,
     dt: f64,
     area0: f64,
     desc: (usize, usize, usize),
-    pitch: f64,
+    pitch: Vec<f64>,
+}
+
+fn check_genome(genome: &Genome, shape: &Shape) -> Result<(), SimError> {
+    let expected = 2 + shape.columns();
+    if genome.genes().len() != expected {
+        return Err(SimError::GenomeMismatch {
+            expected,
+            got: genome.genes().len(),
+        });
+    }
+    Ok(())
+}
+
+impl Pack {
+    /// Builds and places one robot per genome (each checked to fit the shape; at most [`LANES`]).
+    fn new(genomes: &[&Genome], terrain: &Terrain, cfg: &EvalConfig) -> Result<Pack, SimError> {
+        let world = World::with_lanes(&cfg.preset, &cfg.shape, terrain, genomes.len())?;
+        let nv = cfg.shape.len();
+        let mut p = Pack {
+            world,
+            gaits: genomes
+                .iter()
+                .map(|g| Gait::from_genome(g, cfg.mapping))
+                .collect(),
+            mapping: cfg.mapping,
+            columns: (0..nv).map(|v| cfg.shape.column_of(v)).collect(),
+            controls: vec![vec![0.0; nv]; genomes.len()],
+            column_u: vec![0.0; cfg.shape.columns()],
+            t: 0.0,
+            dt: cfg.preset.dt_s,
+            area0: cfg.preset.voxel_side_m * cfg.preset.voxel_side_m,
+            desc: cfg.shape.descriptor_voxels(),
+            pitch: vec![0.0; genomes.len()],
+        };
+        for l in 0..genomes.len() {
+            p.pitch[l] = p.raw_pitch(l);
+        }
+        Ok(p)
+    }
+
+    /// One step of `dt` for every lane, then each controller sets u(t) for the next step.
+    fn step(&mut self) {
+        self.world.step();
+        self.t += self.dt;
+        for l in 0..self.gaits.len() {
+            if self.world.error(l).is_some() {
+                continue;
+            }
+            for (c, u) in self.column_u.iter_mut().enumerate() {
+                *u = self.gaits[l].control(c, self.t);
+            }
+            for v in 0..self.columns.len() {
+                let u = self.column_u[self.columns[v]];
+                self.controls[l][v] = u;
+                self.world.actuate_voxel(l, v, u);
+            }
+            let p = self.raw_pitch(l);
+            let mut d = p - self.pitch[l].rem_euclid(TAU);
+            // unwrap: bring the increment into (−π, π]
+            d = (d + PI).rem_euclid(TAU) - PI;
+            self.pitch[l] += d;
+        }
+    }
+
+    fn raw_pitch(&self, l: usize) -> f64 {
+        let (_, tl, tr) = self.desc;
+        let r = self.world.robot(l);
+        let a = r.square_corner(4 * tl + NW, Corner::Tl);
+        let b = r.square_corner(4 * tr + NE, Corner::Tr);
+        (b[1] - a[1]).atan2(b[0] - a[0])
+    }
+
+    fn squish_distance(&self, l: usize) -> f64 {
+        let (bl, _, tr) = self.desc;
+        let r = self.world.robot(l);
+        let a = r.square_corner(4 * bl + SW, Corner::Bl);
+        let b = r.square_corner(4 * tr + NE, Corner::Tr);
+        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+    }
+
+    fn frame(&self, l: usize) -> TraceFrame {
+        let r = self.world.robot(l);
+        let voxels = (0..self.columns.len())
+            .map(|v| {
+                let corners = r.voxel_corners(v);
+                VoxelState {
+                    corners,
+                    centre: r.voxel_centre(v),
+                    area_ratio: shoelace(&corners) / self.area0,
+                    control: self.controls[l][v],
+                }
+            })
+            .collect();
+        TraceFrame {
+            t_s: self.t,
+            voxels,
+            centre: r.centre(),
+            pitch_rad: self.pitch[l],
+        }
+    }
+}
+
+/// A live robot on a terrain, stepped one `dt` at a time (for the ROS simulation node and tests).
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    pack: Pack,
 }
 
 fn shoelace(c: &[[f64; 2]; 4]) -> f64 {
@@ -176,136 +285,87 @@ impl Simulation {
         terrain: &Terrain,
         cfg: &EvalConfig,
     ) -> Result<Simulation, SimError> {
-        let expected = 2 + cfg.shape.columns();
-        if genome.genes().len() != expected {
-            return Err(SimError::GenomeMismatch {
-                expected,
-                got: genome.genes().len(),
-            });
-        }
-        let world = World::new(&cfg.preset, &cfg.shape, terrain)?;
-        let nv = cfg.shape.len();
-        let mut s = Simulation {
-            world,
-            gait: Gait::from_genome(genome, cfg.mapping),
-            mapping: cfg.mapping,
-            columns: (0..nv).map(|v| cfg.shape.column_of(v)).collect(),
-            controls: vec![0.0; nv],
-            t: 0.0,
-            dt: cfg.preset.dt_s,
-            area0: cfg.preset.voxel_side_m * cfg.preset.voxel_side_m,
-            desc: cfg.shape.descriptor_voxels(),
-            pitch: 0.0,
-        };
-        s.pitch = s.raw_pitch();
-        Ok(s)
+        check_genome(genome, &cfg.shape)?;
+        Ok(Simulation {
+            pack: Pack::new(&[genome], terrain, cfg)?,
+        })
     }
 
-    /// One step of `dt`, then the controller sets u(t) for the next step.
+    /// One step of `dt`, then the controller sets u(t) for the next step. After an error every
+    /// further call returns the same error.
     pub fn step(&mut self) -> Result<(), SimError> {
-        self.world.step()?;
-        self.t += self.dt;
-        for v in 0..self.controls.len() {
-            let u = self.gait.control(self.columns[v], self.t);
-            self.controls[v] = u;
-            self.world.actuate_voxel(v, u);
+        if let Some(e) = self.pack.world.error(0) {
+            return Err(e.clone());
         }
-        let p = self.raw_pitch();
-        let mut d = p - self.pitch.rem_euclid(TAU);
-        // unwrap: bring the increment into (−π, π]
-        d = (d + PI).rem_euclid(TAU) - PI;
-        self.pitch += d;
-        Ok(())
+        self.pack.step();
+        match self.pack.world.error(0) {
+            Some(e) => Err(e.clone()),
+            None => Ok(()),
+        }
     }
 
     /// Simulated time, s.
     pub fn time_s(&self) -> f64 {
-        self.t
+        self.pack.t
     }
 
     /// Steps taken.
     pub fn steps(&self) -> usize {
-        self.world.step_index()
+        self.pack.world.step_index()
     }
 
     /// The terrain.
     pub fn terrain(&self) -> &Terrain {
-        self.world.terrain()
+        self.pack.world.terrain()
     }
 
-    /// The physics world (bodies, springs, contacts), read-only.
-    pub fn world(&self) -> &World {
-        &self.world
+    /// The robot's physics (bodies, contacts, energy), read-only.
+    pub fn world(&self) -> RobotView<'_> {
+        self.pack.world.robot(0)
     }
 
     /// Switches to another gait at the current time (the ROS node's live gait change). The new
     /// controls take effect from the next step on.
     pub fn set_genome(&mut self, genome: &Genome) -> Result<(), SimError> {
-        let expected = 2 + self.columns.iter().max().map_or(0, |m| m + 1);
+        let expected = 2 + self.pack.columns.iter().max().map_or(0, |m| m + 1);
         if genome.genes().len() != expected {
             return Err(SimError::GenomeMismatch {
                 expected,
                 got: genome.genes().len(),
             });
         }
-        self.gait = Gait::from_genome(genome, self.mapping);
+        self.pack.gaits[0] = Gait::from_genome(genome, self.pack.mapping);
         Ok(())
     }
 
     /// The current gait.
     pub fn gait(&self) -> &Gait {
-        &self.gait
+        &self.pack.gaits[0]
     }
 
     /// Robot centre (mean of voxel centres), m.
     pub fn centre(&self) -> [f64; 2] {
-        self.world.robot_centre()
+        self.world().centre()
     }
 
     /// Unwrapped pitch, rad.
     pub fn pitch_rad(&self) -> f64 {
-        self.pitch
-    }
-
-    fn raw_pitch(&self) -> f64 {
-        let (_, tl, tr) = self.desc;
-        let a = self.world.square_corner(4 * tl + NW, Corner::Tl);
-        let b = self.world.square_corner(4 * tr + NE, Corner::Tr);
-        (b[1] - a[1]).atan2(b[0] - a[0])
+        self.pack.pitch[0]
     }
 
     /// Squish distance: bottom-left outer corner to top-right outer corner, m.
     pub fn squish_distance(&self) -> f64 {
-        let (bl, _, tr) = self.desc;
-        let a = self.world.square_corner(4 * bl + SW, Corner::Bl);
-        let b = self.world.square_corner(4 * tr + NE, Corner::Tr);
-        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+        self.pack.squish_distance(0)
     }
 
     /// Deepest penetration of any square corner into the ground, m (0 when clear).
     pub fn max_penetration(&self) -> f64 {
-        self.world.max_penetration()
+        self.world().max_penetration()
     }
 
     /// A snapshot of the current state.
     pub fn frame(&self) -> TraceFrame {
-        let voxels = (0..self.controls.len())
-            .map(|v| {
-                let corners = self.world.voxel_corners(v);
-                VoxelState {
-                    corners,
-                    centre: self.world.voxel_centre(v),
-                    area_ratio: shoelace(&corners) / self.area0,
-                    control: self.controls[v],
-                }
-            })
-            .collect();
-        TraceFrame {
-            t_s: self.t,
-            voxels,
-            centre: self.world.robot_centre(),
-            pitch_rad: self.pitch,
-        }
+        self.pack.frame(0)
     }
 }
 
@@ -338,12 +398,7 @@ impl Var {
     }
 }
 
-/// Simulates one genome on one terrain for `cfg.duration_s` and returns its outcome.
-pub fn evaluate(
-    genome: &Genome,
-    terrain: &Terrain,
-    cfg: &EvalConfig,
-) -> Result<Evaluation, SimError> {
+fn check_config(cfg: &EvalConfig) -> Result<(), SimError> {
     if !(cfg.duration_s.is_finite() && cfg.duration_s > 0.0 && cfg.duration_s <= 1.0e5) {
         return Err(SimError::InvalidConfig(format!(
             "duration_s must be in (0, 1e5], got {}",
@@ -353,32 +408,118 @@ pub fn evaluate(
     if cfg.trace_every == Some(0) {
         return Err(SimError::InvalidConfig("trace_every must be >= 1".into()));
     }
-    let mut sim = Simulation::new(genome, terrain, cfg)?;
-    let x0 = sim.centre()[0];
-    let mut trace = cfg.trace_every.map(|k| Trace {
-        every_steps: k,
-        frames: vec![sim.frame()],
-    });
-    let mut squish = Var::default();
-    let mut wobble = Var::default();
-    while sim.time_s() < cfg.duration_s {
-        sim.step()?;
-        squish.push(sim.squish_distance());
-        wobble.push(sim.pitch_rad());
-        if let Some(tr) = trace.as_mut() {
-            if sim.steps() % tr.every_steps == 0 {
-                tr.frames.push(sim.frame());
-            }
+    Ok(())
+}
+
+/// Simulates one genome on one terrain for `cfg.duration_s` and returns its outcome (a pack of
+/// one: [`evaluate_pack`]).
+pub fn evaluate(
+    genome: &Genome,
+    terrain: &Terrain,
+    cfg: &EvalConfig,
+) -> Result<Evaluation, SimError> {
+    let mut r = evaluate_pack(std::slice::from_ref(genome), terrain, cfg);
+    r.pop()
+        .unwrap_or_else(|| Err(SimError::InvalidConfig("no genome".into())))
+}
+
+/// Evaluates `genomes` on the calling thread, [`LANES`] at a time in lock-step, in input order.
+/// Each outcome is bit-identical to [`evaluate`] of that genome alone: the lanes never mix.
+pub fn evaluate_pack(
+    genomes: &[Genome],
+    terrain: &Terrain,
+    cfg: &EvalConfig,
+) -> Vec<Result<Evaluation, SimError>> {
+    if let Err(e) = check_config(cfg) {
+        return vec![Err(e); genomes.len()];
+    }
+    genomes
+        .chunks(LANES)
+        .flat_map(|chunk| run_pack(chunk, terrain, cfg))
+        .collect()
+}
+
+/// Per-lane bookkeeping of an episode.
+struct Episode {
+    x0: f64,
+    squish: Var,
+    wobble: Var,
+    trace: Option<Trace>,
+}
+
+fn run_pack(
+    genomes: &[Genome],
+    terrain: &Terrain,
+    cfg: &EvalConfig,
+) -> Vec<Result<Evaluation, SimError>> {
+    let mut out: Vec<Option<Result<Evaluation, SimError>>> = genomes
+        .iter()
+        .map(|g| check_genome(g, &cfg.shape).err().map(Err))
+        .collect();
+    let slots: Vec<usize> = (0..genomes.len()).filter(|&i| out[i].is_none()).collect();
+    if !slots.is_empty() {
+        let loaded: Vec<&Genome> = slots.iter().map(|&i| &genomes[i]).collect();
+        let results = match Pack::new(&loaded, terrain, cfg) {
+            Ok(pack) => run_episodes(pack, cfg),
+            Err(e) => vec![Err(e); loaded.len()],
+        };
+        for (&i, r) in slots.iter().zip(results) {
+            out[i] = Some(r);
         }
     }
-    let delta_x = sim.centre()[0] - x0;
-    Ok(Evaluation {
-        fitness: delta_x.abs() / cfg.duration_s,
-        delta_x,
-        squish: squish.get(),
-        wobble: wobble.get(),
-        steps: sim.steps(),
-        sim_time_s: sim.time_s(),
-        trace,
-    })
+    out.into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(SimError::InvalidConfig("not evaluated".into()))))
+        .collect()
+}
+
+fn run_episodes(mut pack: Pack, cfg: &EvalConfig) -> Vec<Result<Evaluation, SimError>> {
+    let n = pack.gaits.len();
+    let mut eps: Vec<Episode> = (0..n)
+        .map(|l| Episode {
+            x0: pack.world.robot(l).centre()[0],
+            squish: Var::default(),
+            wobble: Var::default(),
+            trace: cfg.trace_every.map(|k| Trace {
+                every_steps: k,
+                frames: vec![pack.frame(l)],
+            }),
+        })
+        .collect();
+    while pack.t < cfg.duration_s {
+        pack.step();
+        let steps = pack.world.step_index();
+        for (l, ep) in eps.iter_mut().enumerate() {
+            if pack.world.error(l).is_some() {
+                continue;
+            }
+            ep.squish.push(pack.squish_distance(l));
+            ep.wobble.push(pack.pitch[l]);
+            if let Some(tr) = ep.trace.as_mut() {
+                if steps.is_multiple_of(tr.every_steps) {
+                    tr.frames.push(pack.frame(l));
+                }
+            }
+        }
+        if (0..n).all(|l| pack.world.error(l).is_some()) {
+            break;
+        }
+    }
+    eps.into_iter()
+        .enumerate()
+        .map(|(l, ep)| {
+            if let Some(e) = pack.world.error(l) {
+                return Err(e.clone());
+            }
+            let delta_x = pack.world.robot(l).centre()[0] - ep.x0;
+            Ok(Evaluation {
+                fitness: delta_x.abs() / cfg.duration_s,
+                delta_x,
+                squish: ep.squish.get(),
+                wobble: ep.wobble.get(),
+                steps: pack.world.step_index(),
+                sim_time_s: pack.t,
+                trace: ep.trace,
+            })
+        })
+        .collect()
 }

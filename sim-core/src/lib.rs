@@ -10,7 +10,8 @@
 //! * [`controller`]: genome → sinusoidal column gait;
 //! * [`physics`]: bodies, springs, ropes, contacts, the sequential-impulse solver and the step;
 //! * [`evaluation`]: episodes, outcomes (fitness, ΔX, squish, wobble) and traces;
-//! * [`batch`]: parallel evaluation (rayon), bit-identical to serial.
+//! * [`batch`]: parallel evaluation (rayon) in lock-step packs of [`LANES`], bit-identical to
+//!   serial.
 //!
 //! Pure library: no I/O, no global state, no threads of its own besides rayon in [`batch`].
 //!
@@ -36,8 +37,10 @@ pub mod terrain;
 pub use batch::evaluate_batch;
 pub use controller::{Gait, GeneMapping, Genome, GenomeError};
 pub use evaluation::{
-    evaluate, EvalConfig, Evaluation, SimError, Simulation, Trace, TraceFrame, VoxelState,
+    evaluate, evaluate_pack, EvalConfig, Evaluation, SimError, Simulation, Trace, TraceFrame,
+    VoxelState,
 };
+pub use physics::lanes::LANES;
 pub use preset::Preset;
 pub use robot::{Shape, ShapeError};
 pub use terrain::{Terrain, TerrainError, TerrainInfo, PAPER_TERRAINS};

@@ -128,15 +128,22 @@ impl ContactConstraint {
         }
     }
 
-    /// One velocity iteration: friction of every point, then the normal impulses.
+    /// One velocity iteration in lane `lane` of `vels`: friction of every point, then the normal
+    /// impulses.
     #[inline]
-    pub fn solve(&mut self, vels: &mut Vels) {
+    pub fn solve(&mut self, vels: &mut Vels, lane: usize) {
         let n = self.normal;
         let t = [n[1], -n[0]];
         let [ima, iia, imb, iib] = self.inv;
         let (ia, ib) = (vi(self.a), vi(self.b));
-        let (mut va, mut wa) = ([vels[ia][0], vels[ia][1]], vels[ia][2]);
-        let (mut vb, mut wb) = ([vels[ib][0], vels[ib][1]], vels[ib][2]);
+        let (mut va, mut wa) = (
+            [vels[ia][0].0[lane], vels[ia][1].0[lane]],
+            vels[ia][2].0[lane],
+        );
+        let (mut vb, mut wb) = (
+            [vels[ib][0].0[lane], vels[ib][1].0[lane]],
+            vels[ib][2].0[lane],
+        );
         macro_rules! push {
             ($l:expr, $d:expr, $ca:expr, $cb:expr) => {{
                 let l = $l;
@@ -199,8 +206,12 @@ impl ContactConstraint {
                 p2.jn = x[1];
             }
         }
-        vels[ia] = [va[0], va[1], wa, 0.0];
-        vels[ib] = [vb[0], vb[1], wb, 0.0];
+        vels[ia][0].0[lane] = va[0];
+        vels[ia][1].0[lane] = va[1];
+        vels[ia][2].0[lane] = wa;
+        vels[ib][0].0[lane] = vb[0];
+        vels[ib][1].0[lane] = vb[1];
+        vels[ib][2].0[lane] = wb;
     }
 
     /// One position iteration (dyn4j `SequentialImpulses.solvePositionContraints`): the separation

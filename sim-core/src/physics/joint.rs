@@ -1,26 +1,40 @@
 //! Joints: soft distance springs (dyn4j 3.3.0 `DistanceJoint` with frequency and damping ratio) and
 //! rope minimum-distance constraints (dyn4j `RopeJoint` with only the lower limit enabled).
 
-use super::body::{cross, rot, vi, Body, Vels};
+//!
+//! Both are stored for every lane of a pack ([`super::lanes`]): the anchors are the same in every
+//! lane, the state (rest length, impulses, per-step set-up) is one value per lane.
 
-/// Applies impulse `j` (world) at offsets `ra` (on `a`, +) and `rb` (on `b`, −).
+use super::body::{cross_lanes, rot_lanes, vi, Body, BodyLanes, Vels};
+use super::lanes::{and, any, F64s, Mask};
+
+/// Applies impulse `j` (world) at offsets `ra` (on `a`, +) and `rb` (on `b`, −), in the lanes of
+/// `m` (all lanes when `m` is `None`).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn apply_pair(
-    bodies: &mut [Body],
+    props: &[Body],
+    state: &mut [BodyLanes],
     a: usize,
     b: usize,
-    ra: [f64; 2],
-    rb: [f64; 2],
-    j: [f64; 2],
+    ra: [F64s; 2],
+    rb: [F64s; 2],
+    j: [F64s; 2],
+    m: Option<Mask>,
 ) {
-    let ba = &mut bodies[a];
-    ba.vel[0] += ba.inv_mass * j[0];
-    ba.vel[1] += ba.inv_mass * j[1];
-    ba.omega += ba.inv_inertia * cross(ra, j);
-    let bb = &mut bodies[b];
-    bb.vel[0] -= bb.inv_mass * j[0];
-    bb.vel[1] -= bb.inv_mass * j[1];
-    bb.omega -= bb.inv_inertia * cross(rb, j);
+    let pick = |new: F64s, old: F64s| match m {
+        None => new,
+        Some(m) => F64s::select(m, new, old),
+    };
+    let (pa, pb) = (&props[a], &props[b]);
+    let sa = &mut state[a];
+    sa.vel[0] = pick(sa.vel[0] + pa.inv_mass * j[0], sa.vel[0]);
+    sa.vel[1] = pick(sa.vel[1] + pa.inv_mass * j[1], sa.vel[1]);
+    sa.omega = pick(sa.omega + pa.inv_inertia * cross_lanes(ra, j), sa.omega);
+    let sb = &mut state[b];
+    sb.vel[0] = pick(sb.vel[0] - pb.inv_mass * j[0], sb.vel[0]);
+    sb.vel[1] = pick(sb.vel[1] - pb.inv_mass * j[1], sb.vel[1]);
+    sb.omega = pick(sb.omega - pb.inv_inertia * cross_lanes(rb, j), sb.omega);
 }
 
 /// A soft distance spring between two corner-square anchors.
@@ -52,19 +66,19 @@ pub struct Spring {
     pub rest0: f64,
     /// Length at full expansion (u = −1), m.
     pub max_len: f64,
-    /// Current rest length, m (set by the controller).
-    pub rest: f64,
-    /// Accumulated impulse, N·s (warm-started).
-    pub impulse: f64,
-    n: [f64; 2],
-    cra: f64,
-    crb: f64,
-    // velocity change per unit impulse: body a (n/m_a, (r_a×n)/I_a), body b likewise
-    da: [f64; 3],
-    db: [f64; 3],
-    mass: f64,
-    gamma: f64,
-    bias: f64,
+    /// Current rest length per lane, m (set by the controller).
+    pub rest: F64s,
+    /// Accumulated impulse per lane, N·s (warm-started).
+    pub impulse: F64s,
+    n: [F64s; 2],
+    cra: F64s,
+    crb: F64s,
+    mass: F64s,
+    gamma: F64s,
+    bias: F64s,
+    // 1/m_a, 1/I_a, 1/m_b, 1/I_b: the velocity change per unit impulse, (n/m, (r×n)/I), is formed
+    // in the solve (six products there cost less than six more lane vectors per spring in cache)
+    inv: [f64; 4],
 }
 
 impl Spring {
@@ -89,16 +103,17 @@ impl Spring {
             min_len: triple[0],
             rest0: triple[1],
             max_len: triple[2],
-            rest: triple[1],
+            rest: F64s::splat(triple[1]),
             ..Default::default()
         }
     }
 
-    /// Sets the rest length from control u ∈ [−1, 1] (2D-VSR-Sim `ControllableVoxel.applyForce`):
-    /// u ≥ 0 contracts towards `min_len`, u < 0 expands towards `max_len`.
+    /// Sets lane `l`'s rest length from control u ∈ [−1, 1] (2D-VSR-Sim
+    /// `ControllableVoxel.applyForce`): u ≥ 0 contracts towards `min_len`, u < 0 expands towards
+    /// `max_len`.
     #[inline]
-    pub fn actuate(&mut self, u: f64) {
-        self.rest = if u >= 0.0 {
+    pub fn actuate(&mut self, l: usize, u: f64) {
+        self.rest.0[l] = if u >= 0.0 {
             self.rest0 - (self.rest0 - self.min_len) * u
         } else {
             self.rest0 + (self.max_len - self.rest0) * (-u)
@@ -107,35 +122,38 @@ impl Spring {
 
     /// Per-step set-up and warm start. `inv_m_sq`, `inv_i_sq`: one square's inverse mass and inertia;
     /// `g`, `beta`: the constants G and β above.
-    #[inline]
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn init(
         &mut self,
-        bodies: &mut [Body],
+        props: &[Body],
+        state: &mut [BodyLanes],
         inv_m_sq: f64,
         inv_i_sq: f64,
         g: f64,
         beta: f64,
         warm: bool,
     ) {
-        let (ba, bb) = (&bodies[self.a], &bodies[self.b]);
-        let ra = rot(ba.rot, self.la);
-        let rb = rot(bb.rot, self.lb);
+        let (pa, pb) = (&props[self.a], &props[self.b]);
+        let (ba, bb) = (&state[self.a], &state[self.b]);
+        let ra = rot_lanes(ba.rot, self.la);
+        let rb = rot_lanes(bb.rot, self.lb);
         let d = [
             ba.pos[0] + ra[0] - bb.pos[0] - rb[0],
             ba.pos[1] + ra[1] - bb.pos[1] - rb[1],
         ];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let n = if len > 1e-9 {
-            [d[0] / len, d[1] / len]
-        } else {
-            [0.0, 0.0]
-        };
-        let cra = cross(ra, n);
-        let crb = cross(rb, n);
+        let far = len.gt(F64s::splat(1e-9));
+        let n = [
+            F64s::select(far, d[0] / len, F64s::ZERO),
+            F64s::select(far, d[1] / len, F64s::ZERO),
+        ];
+        let cra = cross_lanes(ra, n);
+        let crb = cross_lanes(rb, n);
         let inv_act =
-            ba.inv_mass + bb.inv_mass + ba.inv_inertia * cra * cra + bb.inv_inertia * crb * crb;
-        let csa = cross(rot(ba.rot, self.sa), n);
-        let csb = cross(rot(bb.rot, self.sb), n);
+            pa.inv_mass + pb.inv_mass + pa.inv_inertia * cra * cra + pb.inv_inertia * crb * crb;
+        let csa = cross_lanes(rot_lanes(ba.rot, self.sa), n);
+        let csb = cross_lanes(rot_lanes(bb.rot, self.sb), n);
         let inv_ref = 2.0 * inv_m_sq + inv_i_sq * (csa * csa + csb * csb);
         self.gamma = g * inv_ref;
         self.bias = (len - self.rest) * beta;
@@ -143,13 +161,12 @@ impl Spring {
         self.n = n;
         self.cra = cra;
         self.crb = crb;
-        self.da = [ba.inv_mass * n[0], ba.inv_mass * n[1], ba.inv_inertia * cra];
-        self.db = [bb.inv_mass * n[0], bb.inv_mass * n[1], bb.inv_inertia * crb];
+        self.inv = [pa.inv_mass, pa.inv_inertia, pb.inv_mass, pb.inv_inertia];
         if warm {
             let j = [n[0] * self.impulse, n[1] * self.impulse];
-            apply_pair(bodies, self.a, self.b, ra, rb, j);
+            apply_pair(props, state, self.a, self.b, ra, rb, j, None);
         } else {
-            self.impulse = 0.0;
+            self.impulse = F64s::ZERO;
         }
     }
 
@@ -158,23 +175,28 @@ impl Spring {
     pub fn solve(&mut self, vels: &mut Vels) {
         let n = self.n;
         let (ia, ib) = (vi(self.a), vi(self.b));
-        let [vax, vay, wa, _] = vels[ia];
-        let [vbx, vby, wb, _] = vels[ib];
+        let [vax, vay, wa] = vels[ia];
+        let [vbx, vby, wb] = vels[ib];
         let jv = n[0] * (vax - vbx) + n[1] * (vay - vby) + wa * self.cra - wb * self.crb;
         let l = -self.mass * (jv + self.bias + self.gamma * self.impulse);
         self.impulse += l;
+        let [ima, iia, imb, iib] = self.inv;
         vels[ia] = [
-            vax + self.da[0] * l,
-            vay + self.da[1] * l,
-            wa + self.da[2] * l,
-            0.0,
+            vax + ima * n[0] * l,
+            vay + ima * n[1] * l,
+            wa + iia * self.cra * l,
         ];
         vels[ib] = [
-            vbx - self.db[0] * l,
-            vby - self.db[1] * l,
-            wb - self.db[2] * l,
-            0.0,
+            vbx - imb * n[0] * l,
+            vby - imb * n[1] * l,
+            wb - iib * self.crb * l,
         ];
+    }
+
+    /// Lane `l` back to its nominal rest length with no impulse (a retired lane).
+    pub fn reset_lane(&mut self, l: usize) {
+        self.rest.0[l] = self.rest0;
+        self.impulse.0[l] = 0.0;
     }
 }
 
@@ -193,14 +215,22 @@ pub struct Rope {
     pub lb: [f64; 2],
     /// Lower limit, m.
     pub min_len: f64,
-    /// Accumulated impulse (≥ 0).
-    pub impulse: f64,
-    active: bool,
-    n: [f64; 2],
-    ra: [f64; 2],
-    rb: [f64; 2],
-    mass: f64,
-    inv: [f64; 4],
+    /// Accumulated impulse per lane (≥ 0).
+    pub impulse: F64s,
+    active: Mask,
+    n: [F64s; 2],
+    ra: [F64s; 2],
+    rb: [F64s; 2],
+    mass: F64s,
+}
+
+/// The rope's geometry in every lane: normal, anchors, length and effective mass.
+struct RopeGeometry {
+    n: [F64s; 2],
+    ra: [F64s; 2],
+    rb: [F64s; 2],
+    len: F64s,
+    mass: F64s,
 }
 
 impl Rope {
@@ -216,68 +246,83 @@ impl Rope {
         }
     }
 
-    #[inline]
-    fn geometry(&self, bodies: &[Body]) -> ([f64; 2], [f64; 2], [f64; 2], f64, f64) {
-        let (ba, bb) = (&bodies[self.a], &bodies[self.b]);
-        let ra = rot(ba.rot, self.la);
-        let rb = rot(bb.rot, self.lb);
+    /// Whether the limit is violated in lane `l` this step.
+    pub fn is_active(&self, l: usize) -> bool {
+        self.active[l]
+    }
+
+    #[inline(always)]
+    fn geometry(&self, props: &[Body], state: &[BodyLanes]) -> RopeGeometry {
+        let (pa, pb) = (&props[self.a], &props[self.b]);
+        let (ba, bb) = (&state[self.a], &state[self.b]);
+        let ra = rot_lanes(ba.rot, self.la);
+        let rb = rot_lanes(bb.rot, self.lb);
         let d = [
             ba.pos[0] + ra[0] - bb.pos[0] - rb[0],
             ba.pos[1] + ra[1] - bb.pos[1] - rb[1],
         ];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let n = if len > 1e-9 {
-            [d[0] / len, d[1] / len]
-        } else {
-            [1.0, 0.0]
-        };
-        let cra = cross(ra, n);
-        let crb = cross(rb, n);
+        let far = len.gt(F64s::splat(1e-9));
+        let n = [
+            F64s::select(far, d[0] / len, F64s::splat(1.0)),
+            F64s::select(far, d[1] / len, F64s::ZERO),
+        ];
+        let cra = cross_lanes(ra, n);
+        let crb = cross_lanes(rb, n);
         let inv =
-            ba.inv_mass + bb.inv_mass + ba.inv_inertia * cra * cra + bb.inv_inertia * crb * crb;
-        let mass = if inv > 0.0 { 1.0 / inv } else { 0.0 };
-        (n, ra, rb, len, mass)
+            pa.inv_mass + pb.inv_mass + pa.inv_inertia * cra * cra + pb.inv_inertia * crb * crb;
+        let mass = F64s::select(inv.gt(F64s::ZERO), 1.0 / inv, F64s::ZERO);
+        RopeGeometry {
+            n,
+            ra,
+            rb,
+            len,
+            mass,
+        }
     }
 
-    /// Per-step set-up and warm start.
-    #[inline]
-    pub fn init(&mut self, bodies: &mut [Body], warm: bool) {
-        let (n, ra, rb, len, mass) = self.geometry(bodies);
-        self.active = len < self.min_len;
-        if !self.active {
-            self.impulse = 0.0;
+    /// Per-step set-up and warm start, in the lanes of `live`.
+    #[inline(always)]
+    pub fn init(&mut self, props: &[Body], state: &mut [BodyLanes], warm: bool, live: Mask) {
+        let g = self.geometry(props, state);
+        self.active = and(g.len.lt(F64s::splat(self.min_len)), live);
+        if !warm {
+            self.impulse = F64s::ZERO;
+        }
+        self.impulse = F64s::select(self.active, self.impulse, F64s::ZERO);
+        if !any(self.active) {
             return;
         }
-        self.n = n;
-        self.ra = ra;
-        self.rb = rb;
-        self.mass = mass;
-        let (ba, bb) = (&bodies[self.a], &bodies[self.b]);
-        self.inv = [ba.inv_mass, ba.inv_inertia, bb.inv_mass, bb.inv_inertia];
+        self.n = g.n;
+        self.ra = g.ra;
+        self.rb = g.rb;
+        self.mass = g.mass;
         if warm {
+            let j = [g.n[0] * self.impulse, g.n[1] * self.impulse];
             apply_pair(
-                bodies,
+                props,
+                state,
                 self.a,
                 self.b,
-                ra,
-                rb,
-                [n[0] * self.impulse, n[1] * self.impulse],
+                g.ra,
+                g.rb,
+                j,
+                Some(self.active),
             );
-        } else {
-            self.impulse = 0.0;
         }
     }
 
-    /// One velocity iteration.
-    #[inline]
-    pub fn solve(&mut self, vels: &mut Vels) {
-        if !self.active {
+    /// One velocity iteration, in the lanes where the rope is active.
+    #[inline(always)]
+    pub fn solve(&mut self, props: &[Body], vels: &mut Vels) {
+        if !any(self.active) {
             return;
         }
+        let m = self.active;
         let (ia, ib) = (vi(self.a), vi(self.b));
         let (ra, rb) = (self.ra, self.rb);
-        let [vax, vay, wa, _] = vels[ia];
-        let [vbx, vby, wb, _] = vels[ib];
+        let [vax, vay, wa] = vels[ia];
+        let [vbx, vby, wb] = vels[ib];
         let dv = [
             vax - wa * ra[1] - (vbx - wb * rb[1]),
             vay + wa * ra[0] - (vby + wb * rb[0]),
@@ -285,50 +330,70 @@ impl Rope {
         let jv = self.n[0] * dv[0] + self.n[1] * dv[1];
         let l = -self.mass * jv;
         let old = self.impulse;
-        self.impulse = (old + l).max(0.0);
-        let l = self.impulse - old;
+        let imp = (old + l).max0();
+        self.impulse = F64s::select(m, imp, old);
+        let l = imp - old;
         let j = [self.n[0] * l, self.n[1] * l];
-        let (ima, iia, imb, iib) = (self.inv[0], self.inv[1], self.inv[2], self.inv[3]);
+        let (pa, pb) = (&props[self.a], &props[self.b]);
+        let (ima, iia, imb, iib) = (pa.inv_mass, pa.inv_inertia, pb.inv_mass, pb.inv_inertia);
         vels[ia] = [
-            vax + ima * j[0],
-            vay + ima * j[1],
-            wa + iia * cross(ra, j),
-            0.0,
+            F64s::select(m, vax + ima * j[0], vax),
+            F64s::select(m, vay + ima * j[1], vay),
+            F64s::select(m, wa + iia * cross_lanes(ra, j), wa),
         ];
         vels[ib] = [
-            vbx - imb * j[0],
-            vby - imb * j[1],
-            wb - iib * cross(rb, j),
-            0.0,
+            F64s::select(m, vbx - imb * j[0], vbx),
+            F64s::select(m, vby - imb * j[1], vby),
+            F64s::select(m, wb - iib * cross_lanes(rb, j), wb),
         ];
     }
 
-    /// One position iteration: pushes the anchors apart by the Baumgarte-free correction
-    /// C = clamp(len − min, −max_corr, 0) (dyn4j `RopeJoint.solvePositionConstraints`).
-    /// Returns true when the violation is within `tol`.
-    #[inline]
-    pub fn solve_position(&mut self, bodies: &mut [Body], max_corr: f64, tol: f64) -> bool {
-        if !self.active {
-            return true;
+    /// One position iteration in the lanes of `m`: pushes the anchors apart by the Baumgarte-free
+    /// correction C = clamp(len − min, −max_corr, 0) (dyn4j `RopeJoint.solvePositionConstraints`).
+    /// Returns the lanes where the violation is within `tol` (every lane where it is inactive).
+    #[inline(always)]
+    pub fn solve_position(
+        &mut self,
+        props: &[Body],
+        state: &mut [BodyLanes],
+        max_corr: f64,
+        tol: f64,
+        m: Mask,
+    ) -> Mask {
+        let m = and(m, self.active);
+        if !any(m) {
+            return [true; super::lanes::LANES];
         }
-        let (n, ra, rb, len, mass) = self.geometry(bodies);
-        let c = (len - self.min_len).clamp(-max_corr, 0.0);
-        let imp = -mass * c;
-        let j = [n[0] * imp, n[1] * imp];
+        let g = self.geometry(props, state);
+        let c = (g.len - self.min_len).map(|x| x.clamp(-max_corr, 0.0));
+        let imp = -g.mass * c;
+        let j = [g.n[0] * imp, g.n[1] * imp];
+        let (pa, pb) = (&props[self.a], &props[self.b]);
         {
-            let ba = &mut bodies[self.a];
-            ba.pos[0] += ba.inv_mass * j[0];
-            ba.pos[1] += ba.inv_mass * j[1];
-            let d = ba.inv_inertia * cross(ra, j);
-            ba.rotate_small(d);
+            let ba = &mut state[self.a];
+            ba.pos[0] = F64s::select(m, ba.pos[0] + pa.inv_mass * j[0], ba.pos[0]);
+            ba.pos[1] = F64s::select(m, ba.pos[1] + pa.inv_mass * j[1], ba.pos[1]);
+            let d = pa.inv_inertia * cross_lanes(g.ra, j);
+            ba.rotate_small(d, m);
         }
         {
-            let bb = &mut bodies[self.b];
-            bb.pos[0] -= bb.inv_mass * j[0];
-            bb.pos[1] -= bb.inv_mass * j[1];
-            let d = -bb.inv_inertia * cross(rb, j);
-            bb.rotate_small(d);
+            let bb = &mut state[self.b];
+            bb.pos[0] = F64s::select(m, bb.pos[0] - pb.inv_mass * j[0], bb.pos[0]);
+            bb.pos[1] = F64s::select(m, bb.pos[1] - pb.inv_mass * j[1], bb.pos[1]);
+            let d = -pb.inv_inertia * cross_lanes(g.rb, j);
+            bb.rotate_small(d, m);
         }
-        -c <= tol
+        let ok = (-c).map(|x| if x <= tol { 1.0 } else { 0.0 });
+        let mut r = [true; super::lanes::LANES];
+        for (i, r) in r.iter_mut().enumerate() {
+            *r = !m[i] || ok.0[i] != 0.0;
+        }
+        r
+    }
+
+    /// Lane `l` with no impulse and inactive (a retired lane).
+    pub fn reset_lane(&mut self, l: usize) {
+        self.impulse.0[l] = 0.0;
+        self.active[l] = false;
     }
 }

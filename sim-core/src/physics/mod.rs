@@ -5,12 +5,14 @@
 //! * [`collide`]: convex-polygon contact manifolds (SAT + clipping);
 //! * [`contact`]: sequential-impulse contact constraints with friction, restitution and position
 //!   correction;
-//! * [`world`]: the robot on a terrain and the step.
+//! * [`lanes`]: one value per robot of a lock-step pack (SIMD);
+//! * [`world`]: the robots on a terrain and the step.
 
 pub mod body;
 pub mod collide;
 pub mod contact;
 pub mod joint;
+pub mod lanes;
 pub mod world;
 
-pub use world::World;
+pub use world::{RobotView, World};

@@ -15,16 +15,28 @@
 //! 7. stability checks.
 //!
 //! No allocation happens in the step: every buffer is sized at construction.
+//!
+//! A world holds up to [`LANES`] copies of the robot stepped in lock-step (one per lane, same
+//! shape and terrain, each with its own controls): the joints and the integration run on all lanes
+//! at once ([`super::lanes`]), collision detection and contacts run per lane on that lane's scalar
+//! bodies. Each lane does exactly the scalar operations in the scalar order, so a robot's outcome
+//! is bit-identical whatever lane it is in and whoever its neighbours are. A lane that fails a
+//! stability check is retired (its error kept, its state reset, its contacts skipped).
+//!
+//! The step is compiled three times, for AVX-512, AVX2 and baseline x86-64 (or the target's
+//! baseline elsewhere), and picked at run time; lane-wise IEEE arithmetic makes the three
+//! bit-identical.
 
 use crate::evaluation::SimError;
 use crate::preset::Preset;
 use crate::robot::Shape;
 use crate::terrain::Terrain;
 
-use super::body::{rot, Body, Corner, Square, Vels};
+use super::body::{Body, BodyLanes, Corner, Square, Vels};
 use super::collide::{collide, Poly4};
 use super::contact::{ContactConstraint, ContactPoint};
 use super::joint::{Rope, Spring};
+use super::lanes::{bits, set_lanes, F64s, Mask, LANES};
 
 /// Voxel corner squares: 0 = NW, 1 = NE, 2 = SE, 3 = SW (2D-VSR-Sim `Voxel` body order).
 pub const NW: usize = 0;
@@ -38,35 +50,99 @@ pub const SW: usize = 3;
 /// Springs per voxel (4 side-internal, 4 side-external, 8 side-cross, 2 central-cross).
 pub const SPRINGS_PER_VOXEL: usize = 18;
 
+/// A square's centre, rotation and bounding box in every lane (collision detection).
 #[derive(Clone, Copy, Debug, Default)]
 struct SquareGeom {
-    poly: Poly4,
-    aabb: [f64; 4], // min x, min y, max x, max y
+    c: [F64s; 2],
+    r: [F64s; 2],
+    aabb: [F64s; 4], // min x, min y, max x, max y
 }
 
-/// The simulated robot and its ground.
+impl SquareGeom {
+    /// Lane `l`'s polygon, for half-side `h`.
+    #[inline]
+    fn poly(&self, l: usize, h: f64) -> Poly4 {
+        let c = [self.c[0].0[l], self.c[1].0[l]];
+        let r = [self.r[0].0[l], self.r[1].0[l]];
+        let ux = [r[0] * h, r[1] * h];
+        let uy = [-r[1] * h, r[0] * h];
+        Poly4 {
+            v: [
+                [c[0] - ux[0] - uy[0], c[1] - ux[1] - uy[1]],
+                [c[0] + ux[0] - uy[0], c[1] + ux[1] - uy[1]],
+                [c[0] + ux[0] + uy[0], c[1] + ux[1] + uy[1]],
+                [c[0] - ux[0] + uy[0], c[1] - ux[1] + uy[1]],
+            ],
+            n: [[r[1], -r[0]], [r[0], r[1]], [-r[1], r[0]], [-r[0], -r[1]]],
+        }
+    }
+
+    #[inline]
+    fn aabb(&self, l: usize) -> [f64; 4] {
+        self.aabb.map(|a| a.0[l])
+    }
+}
+
+/// The instruction set the step was compiled for (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Isa {
+    Baseline,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Isa {
+    fn detect() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Baseline
+    }
+}
+
+/// Up to [`LANES`] copies of the simulated robot on their ground, stepped in lock-step.
 #[derive(Clone, Debug)]
 pub struct World {
-    /// Rigid bodies; the last one is the static ground.
+    /// Rigid bodies at their initial pose, with the mass properties every lane shares; the last one
+    /// is the static ground.
     pub bodies: Vec<Body>,
+    state: Vec<BodyLanes>,
+    /// (θ, cos θ, sin θ) of each body right after the last exact rotation: a lane whose pose still
+    /// matches needs no new sin_cos at the start of the step.
+    exact: Vec<[F64s; 3]>,
     /// Corner squares, 4 per voxel in voxel order (NW, NE, SE, SW).
     pub squares: Vec<Square>,
-    /// Springs, 18 per voxel, stored kind-major (spring k of voxel v at index k·voxels + v) so that
-    /// consecutive springs in the Gauss–Seidel sweep act on different bodies: their dependency chains
-    /// overlap in the CPU.
+    /// Springs, 18 per voxel, in Gauss–Seidel sweep order: kind-major (spring k of voxel v before
+    /// spring k of voxel v + 1, before spring k + 1 of voxel 0), then list-scheduled
+    /// ([`schedule`]) so that springs sharing a body sit far apart and their dependency chains
+    /// overlap in the CPU, without changing the order of any two springs that share a body.
     pub springs: Vec<Spring>,
-    nv: usize,
+    /// Indices into `springs` of each voxel's 18 springs (for actuation).
+    voxel_springs: Vec<Vec<usize>>,
     /// Ropes, 4 per voxel (empty when the preset disables them).
     pub ropes: Vec<Rope>,
     vels: Box<Vels>,
-    /// Contact manifolds of the current step, in increasing key order.
-    pub contacts: Vec<ContactConstraint>,
-    prev: Vec<(u64, f64, f64)>,
+    /// Contact manifolds of the current step per lane, in increasing key order.
+    contacts: Vec<Vec<ContactConstraint>>,
+    prev: Vec<Vec<(u64, f64, f64)>>,
     pairs: Vec<(u32, u32)>,
     geom: Vec<SquareGeom>,
+    scratch: Vec<Body>,
     terrain: Terrain,
     ground: usize,
     half: f64,
+    lanes: usize,
+    live: Mask,
+    errors: Vec<Option<SimError>>,
+    isa: Isa,
     // constants
     dt: f64,
     gravity: f64,
@@ -91,10 +167,109 @@ pub struct World {
     max_rotation: f64,
     max_speed: f64,
     max_penetration: f64,
-    /// Deepest contact penetration seen in the last collision pass, m.
-    pub last_max_depth: f64,
+    /// Deepest contact penetration seen in the last collision pass per lane, m.
+    last_max_depth: [f64; LANES],
     step_index: usize,
 }
+
+/// Appends the manifold `m` between bodies `ids` (poses `bodies`) to `contacts`; returns its depth.
+#[allow(clippy::too_many_arguments)]
+fn push_manifold(
+    contacts: &mut Vec<ContactConstraint>,
+    bodies: [&Body; 2],
+    m: &super::collide::Manifold,
+    ids: [usize; 2],
+    key: u64,
+    friction: f64,
+    restitution: f64,
+) -> f64 {
+    let mut deepest = 0.0f64;
+    let mut c = ContactConstraint {
+        key,
+        a: ids[0],
+        b: ids[1],
+        friction,
+        restitution,
+        normal: m.normal,
+        count: m.count,
+        ..Default::default()
+    };
+    for (k, p) in m.points[..m.count].iter().enumerate() {
+        deepest = deepest.max(-p.separation);
+        c.points[k] = ContactPoint {
+            id: p.id,
+            point: p.clip_point,
+            depth: -p.separation,
+            local_a: bodies[0].local_point(p.clip_point),
+            local_b: bodies[1].local_point(p.clip_point),
+            ..Default::default()
+        };
+    }
+    contacts.push(c);
+    deepest
+}
+
+/// Reorders a Gauss–Seidel sweep over constraints with the body pairs `ends` for instruction-level
+/// parallelism, keeping the outcome bit for bit: two constraints that share a body keep their
+/// relative order (they do not commute), constraints on disjoint bodies may swap (they commute
+/// exactly). List scheduling on the dependency DAG, longest path to the end first, with an assumed
+/// latency of [`SCHEDULE_LATENCY`] slots between dependent constraints. Returns the new order as
+/// indices into `ends`.
+pub fn schedule(ends: &[[usize; 2]], bodies: usize) -> Vec<usize> {
+    let n = ends.len();
+    let mut last = vec![usize::MAX; bodies];
+    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut succs: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (i, e) in ends.iter().enumerate() {
+        for &b in e {
+            let p = last[b];
+            if p != usize::MAX && !preds[i].contains(&p) {
+                preds[i].push(p);
+                succs[p].push(i);
+            }
+            last[b] = i;
+        }
+    }
+    let mut height = vec![1usize; n];
+    for i in (0..n).rev() {
+        height[i] = 1 + succs[i].iter().map(|&j| height[j]).max().unwrap_or(0);
+    }
+    let mut missing: Vec<usize> = preds.iter().map(Vec::len).collect();
+    let mut earliest = vec![0usize; n];
+    let mut ready: Vec<usize> = (0..n).filter(|&i| missing[i] == 0).collect();
+    let mut order = Vec::with_capacity(n);
+    for t in 0..n {
+        // the ready constraint that can start now with the longest path to the end; when none can
+        // start yet, the one that can start first
+        let pick = |&&a: &&usize, &&b: &&usize| {
+            let (sa, sb) = (earliest[a] <= t, earliest[b] <= t);
+            sa.cmp(&sb)
+                .then(if sa {
+                    height[a].cmp(&height[b])
+                } else {
+                    earliest[b].cmp(&earliest[a])
+                })
+                .then(b.cmp(&a))
+        };
+        let Some(k) = ready.iter().max_by(pick).copied() else {
+            break;
+        };
+        ready.retain(|&x| x != k);
+        order.push(k);
+        for &j in &succs[k] {
+            earliest[j] = earliest[j].max(t + SCHEDULE_LATENCY);
+            missing[j] -= 1;
+            if missing[j] == 0 {
+                ready.push(j);
+            }
+        }
+    }
+    order
+}
+
+/// Slots assumed between two dependent constraints of a sweep (about a spring solve's latency over
+/// its issue time).
+pub const SCHEDULE_LATENCY: usize = 8;
 
 fn find(parent: &mut [usize], mut i: usize) -> usize {
     while parent[i] != i {
@@ -108,7 +283,25 @@ impl World {
     /// Builds the robot of `shape` with the preset's constants and places it on `terrain`: its
     /// bounding-box centre at x = 0 and its lowest point `start_clearance_m` above the highest
     /// terrain point under its footprint (SIM-MODEL.md).
+    ///
+    /// One robot, in lane 0 ([`World::with_lanes`] for more).
     pub fn new(preset: &Preset, shape: &Shape, terrain: &Terrain) -> Result<World, SimError> {
+        World::with_lanes(preset, shape, terrain, 1)
+    }
+
+    /// [`World::new`] with `lanes` identical robots (1 ≤ lanes ≤ [`LANES`]) in lanes 0..lanes, each
+    /// actuated on its own ([`World::actuate_voxel`]); the other lanes are idle.
+    pub fn with_lanes(
+        preset: &Preset,
+        shape: &Shape,
+        terrain: &Terrain,
+        lanes: usize,
+    ) -> Result<World, SimError> {
+        if lanes == 0 || lanes > LANES {
+            return Err(SimError::InvalidConfig(format!(
+                "{lanes} lanes: a world steps 1 to {LANES} robots"
+            )));
+        }
         preset.validate().map_err(SimError::InvalidPreset)?;
         let s = preset.voxel_side_m;
         let ms = preset.square_side_m();
@@ -276,9 +469,23 @@ impl World {
                 }
             }
         }
-        let springs: Vec<Spring> = (0..SPRINGS_PER_VOXEL * nv)
-            .map(|i| springs_vm[(i % nv) * SPRINGS_PER_VOXEL + i / nv])
+        // the sweep order: kind-major (spring k of voxel v at k·voxels + v), then rescheduled
+        let kind_major: Vec<usize> = (0..SPRINGS_PER_VOXEL * nv)
+            .map(|i| (i % nv) * SPRINGS_PER_VOXEL + i / nv)
             .collect();
+        let ends: Vec<[usize; 2]> = kind_major
+            .iter()
+            .map(|&i| [springs_vm[i].a, springs_vm[i].b])
+            .collect();
+        let order: Vec<usize> = schedule(&ends, ground)
+            .into_iter()
+            .map(|k| kind_major[k])
+            .collect();
+        let springs: Vec<Spring> = order.iter().map(|&i| springs_vm[i]).collect();
+        let mut voxel_springs = vec![Vec::with_capacity(SPRINGS_PER_VOXEL); nv];
+        for (pos, &i) in order.iter().enumerate() {
+            voxel_springs[i / SPRINGS_PER_VOXEL].push(pos);
+        }
         // collidable square pairs: different voxels (squares of one voxel are all jointed) and
         // different bodies (welded squares are one rigid body)
         let mut pairs = Vec::new();
@@ -292,20 +499,29 @@ impl World {
         let omega = std::f64::consts::TAU * preset.spring_frequency_hz;
         let zeta = preset.spring_damping_ratio;
         let dt = preset.dt_s;
+        let mut live = [false; LANES];
+        live[..lanes].fill(true);
         let mut w = World {
+            state: bodies.iter().map(BodyLanes::splat).collect(),
+            exact: vec![[F64s::splat(f64::NAN); 3]; bodies.len()],
+            scratch: bodies.clone(),
             bodies,
             squares,
             springs,
-            nv,
+            voxel_springs,
             ropes,
-            vels: Box::new([[0.0; 4]; 256]),
-            contacts: Vec::with_capacity(1024),
-            prev: Vec::with_capacity(1024),
+            vels: Box::new([[F64s::ZERO; 3]; 256]),
+            contacts: (0..LANES).map(|_| Vec::with_capacity(64)).collect(),
+            prev: (0..LANES).map(|_| Vec::with_capacity(128)).collect(),
             pairs,
             geom: vec![SquareGeom::default(); 4 * nv],
             terrain: terrain.clone(),
             ground,
             half: h,
+            lanes,
+            live,
+            errors: vec![None; LANES],
+            isa: Isa::detect(),
             dt,
             gravity: preset.gravity_mps2,
             lin_damp: (1.0 - dt * preset.linear_damping).clamp(0.0, 1.0),
@@ -329,10 +545,12 @@ impl World {
             max_rotation: preset.max_rotation_rad,
             max_speed: preset.max_body_speed_mps,
             max_penetration: preset.max_penetration_m,
-            last_max_depth: 0.0,
+            last_max_depth: [0.0; LANES],
             step_index: 0,
         };
-        w.update_geometry();
+        for l in lanes..LANES {
+            w.retire(l);
+        }
         Ok(w)
     }
 
@@ -351,229 +569,217 @@ impl World {
         self.step_index
     }
 
-    /// Sets the control u of voxel `v` (rest lengths of its 18 springs).
-    #[inline]
-    pub fn actuate_voxel(&mut self, v: usize, u: f64) {
-        for k in 0..SPRINGS_PER_VOXEL {
-            self.springs[k * self.nv + v].actuate(u);
+    /// Robots loaded (lanes 0..lanes).
+    pub fn lanes(&self) -> usize {
+        self.lanes
+    }
+
+    /// Why lane `l` stopped (it failed a stability check), if it did.
+    pub fn error(&self, l: usize) -> Option<&SimError> {
+        self.errors.get(l).and_then(Option::as_ref)
+    }
+
+    /// The robot in lane `l` (`l` < [`World::lanes`]).
+    ///
+    /// # Panics
+    /// If `l` is not a loaded lane.
+    pub fn robot(&self, l: usize) -> RobotView<'_> {
+        assert!(l < self.lanes, "lane {l} of {}", self.lanes);
+        RobotView {
+            world: self,
+            lane: l,
         }
     }
 
-    /// World centre of square `i`.
+    /// Sets the control u of voxel `v` in lane `l` (rest lengths of its 18 springs).
     #[inline]
-    pub fn square_centre(&self, i: usize) -> [f64; 2] {
-        let sq = &self.squares[i];
-        self.bodies[sq.body].world_point(sq.offset)
-    }
-
-    /// World position of a corner of square `i`.
-    #[inline]
-    pub fn square_corner(&self, i: usize, c: Corner) -> [f64; 2] {
-        let sq = &self.squares[i];
-        let o = c.offset(self.half);
-        self.bodies[sq.body].world_point([sq.offset[0] + o[0], sq.offset[1] + o[1]])
-    }
-
-    /// Outer corners of voxel `v`: NW's top-left, NE's top-right, SE's bottom-right, SW's bottom-left.
-    #[inline]
-    pub fn voxel_corners(&self, v: usize) -> [[f64; 2]; 4] {
-        [
-            self.square_corner(4 * v + NW, Corner::Tl),
-            self.square_corner(4 * v + NE, Corner::Tr),
-            self.square_corner(4 * v + SE, Corner::Br),
-            self.square_corner(4 * v + SW, Corner::Bl),
-        ]
-    }
-
-    /// Voxel centre: the mean of its four square centres (2D-VSR-Sim `Voxel.getCenter`).
-    #[inline]
-    pub fn voxel_centre(&self, v: usize) -> [f64; 2] {
-        let mut c = [0.0, 0.0];
-        for k in 0..4 {
-            let p = self.square_centre(4 * v + k);
-            c[0] += p[0];
-            c[1] += p[1];
+    pub fn actuate_voxel(&mut self, l: usize, v: usize, u: f64) {
+        for &k in &self.voxel_springs[v] {
+            self.springs[k].actuate(l, u);
         }
-        [c[0] / 4.0, c[1] / 4.0]
     }
 
-    /// Robot centre: the mean of all voxel centres (= mean of all square centres).
-    #[inline]
-    pub fn robot_centre(&self) -> [f64; 2] {
-        let mut c = [0.0, 0.0];
-        for i in 0..self.squares.len() {
-            let p = self.square_centre(i);
-            c[0] += p[0];
-            c[1] += p[1];
+    /// Lane `l` as scalar bodies (the ground last).
+    fn lane_bodies(&self, l: usize, out: &mut [Body]) {
+        for ((o, s), p) in out.iter_mut().zip(&self.state).zip(&self.bodies) {
+            *o = s.get(l, p);
         }
-        let n = self.squares.len() as f64;
-        [c[0] / n, c[1] / n]
     }
 
-    /// Deepest penetration of any square corner into the ground, m (0 when clear): the distance
-    /// from the corner to the nearest point of the terrain profile ([`Terrain::penetration_depth`]).
-    pub fn max_penetration(&self) -> f64 {
-        let mut worst = 0.0f64;
-        for i in 0..self.squares.len() {
-            for c in [Corner::Tl, Corner::Tr, Corner::Br, Corner::Bl] {
-                worst = worst.max(self.terrain.penetration_depth(self.square_corner(i, c)));
-            }
+    /// Stops lane `l`: back to the initial state with no impulses, skipped by the per-lane work
+    /// (so a blown-up lane holds no NaN or denormal values that could slow its neighbours).
+    fn retire(&mut self, l: usize) {
+        self.live[l] = false;
+        for (s, b) in self.state.iter_mut().zip(&self.bodies) {
+            s.reset_lane(l, b);
         }
-        worst
+        for s in &mut self.springs {
+            s.reset_lane(l);
+        }
+        for r in &mut self.ropes {
+            r.reset_lane(l);
+        }
+        self.contacts[l].clear();
+        self.prev[l].clear();
     }
 
-    /// Kinetic energy of the robot, J.
-    pub fn kinetic_energy(&self) -> f64 {
+    /// Kinetic energy of lane `l`'s robot, J.
+    fn kinetic_energy(&self, l: usize) -> f64 {
         self.bodies[..self.ground]
             .iter()
-            .map(|b| {
+            .zip(&self.state)
+            .map(|(p, s)| {
+                let b = s.get(l, p);
                 0.5 * b.mass * (b.vel[0] * b.vel[0] + b.vel[1] * b.vel[1])
                     + 0.5 * b.inertia * b.omega * b.omega
             })
             .sum()
     }
 
+    #[inline]
+    fn body(&self, l: usize, i: usize) -> Body {
+        self.state[i].get(l, &self.bodies[i])
+    }
+
+    fn square_centre(&self, l: usize, i: usize) -> [f64; 2] {
+        let sq = &self.squares[i];
+        self.body(l, sq.body).world_point(sq.offset)
+    }
+
+    fn square_corner(&self, l: usize, i: usize, c: Corner) -> [f64; 2] {
+        let sq = &self.squares[i];
+        let o = c.offset(self.half);
+        self.body(l, sq.body)
+            .world_point([sq.offset[0] + o[0], sq.offset[1] + o[1]])
+    }
+
+    fn max_penetration(&self, l: usize) -> f64 {
+        let mut worst = 0.0f64;
+        for i in 0..self.squares.len() {
+            for c in [Corner::Tl, Corner::Tr, Corner::Br, Corner::Bl] {
+                worst = worst.max(self.terrain.penetration_depth(self.square_corner(l, i, c)));
+            }
+        }
+        worst
+    }
+
+    #[inline(always)]
     fn update_geometry(&mut self) {
         let h = self.half;
-        for (i, sq) in self.squares.iter().enumerate() {
-            let b = &self.bodies[sq.body];
+        for (sq, g) in self.squares.iter().zip(self.geom.iter_mut()) {
+            let b = &self.state[sq.body];
             let r = b.rot;
-            let o = rot(r, sq.offset);
+            let o = super::body::rot_lanes(r, sq.offset);
             let c = [b.pos[0] + o[0], b.pos[1] + o[1]];
-            let ux = [r[0] * h, r[1] * h];
-            let uy = [-r[1] * h, r[0] * h];
-            let g = &mut self.geom[i];
-            g.poly.v = [
-                [c[0] - ux[0] - uy[0], c[1] - ux[1] - uy[1]],
-                [c[0] + ux[0] - uy[0], c[1] + ux[1] - uy[1]],
-                [c[0] + ux[0] + uy[0], c[1] + ux[1] + uy[1]],
-                [c[0] - ux[0] + uy[0], c[1] - ux[1] + uy[1]],
-            ];
-            g.poly.n = [[r[1], -r[0]], [r[0], r[1]], [-r[1], r[0]], [-r[0], -r[1]]];
             let e = h * (r[0].abs() + r[1].abs());
-            g.aabb = [c[0] - e, c[1] - e, c[0] + e, c[1] + e];
-        }
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn push_manifold(
-        contacts: &mut Vec<ContactConstraint>,
-        bodies: &[Body],
-        m: &super::collide::Manifold,
-        a: usize,
-        b: usize,
-        key: u64,
-        friction: f64,
-        restitution: f64,
-    ) -> f64 {
-        let mut deepest = 0.0f64;
-        let mut c = ContactConstraint {
-            key,
-            a,
-            b,
-            friction,
-            restitution,
-            normal: m.normal,
-            count: m.count,
-            ..Default::default()
-        };
-        for (k, p) in m.points[..m.count].iter().enumerate() {
-            deepest = deepest.max(-p.separation);
-            c.points[k] = ContactPoint {
-                id: p.id,
-                point: p.clip_point,
-                depth: -p.separation,
-                local_a: bodies[a].local_point(p.clip_point),
-                local_b: bodies[b].local_point(p.clip_point),
-                ..Default::default()
+            *g = SquareGeom {
+                c,
+                r,
+                aabb: [c[0] - e, c[1] - e, c[0] + e, c[1] + e],
             };
         }
-        contacts.push(c);
-        deepest
     }
 
+    /// Collision detection of every live lane: bounding boxes of square pairs tested in all lanes
+    /// at once, the narrow phase per lane. Each lane's manifolds come in increasing key order.
+    #[inline(always)]
     fn detect(&mut self) {
         self.update_geometry();
-        self.contacts.clear();
-        let mut deepest = 0.0f64;
+        let live = self.live;
+        let live_bits = bits(live);
+        for l in 0..LANES {
+            self.contacts[l].clear();
+        }
+        let mut deepest = [0.0f64; LANES];
         let mut pi = 0;
-        let nsq = self.squares.len();
+        let h = self.half;
         let quads = self.terrain.quads();
-        for i in 0..nsq {
+        for i in 0..self.squares.len() {
             let gi = self.geom[i];
             // square–square
             while pi < self.pairs.len() && self.pairs[pi].0 as usize == i {
                 let j = self.pairs[pi].1 as usize;
                 pi += 1;
                 let gj = &self.geom[j];
-                if gi.aabb[0] > gj.aabb[2]
-                    || gj.aabb[0] > gi.aabb[2]
-                    || gi.aabb[1] > gj.aabb[3]
-                    || gj.aabb[1] > gi.aabb[3]
-                {
+                // apart in a lane iff one box ends before the other begins (a > b ⟺ a − b > 0
+                // for finite values)
+                let sep = (gi.aabb[0] - gj.aabb[2])
+                    .max_finite(gj.aabb[0] - gi.aabb[2])
+                    .max_finite(gi.aabb[1] - gj.aabb[3])
+                    .max_finite(gj.aabb[1] - gi.aabb[3]);
+                let near = sep.le_zero_bits() & live_bits;
+                if near == 0 {
                     continue;
                 }
-                let m = collide(&gi.poly, &gj.poly);
-                if m.count > 0 {
-                    let key = ((i as u64) << 48) | ((j as u64) << 8);
-                    deepest = deepest.max(Self::push_manifold(
-                        &mut self.contacts,
-                        &self.bodies,
-                        &m,
-                        self.squares[i].body,
-                        self.squares[j].body,
-                        key,
-                        self.mu_voxel,
-                        self.e_voxel,
-                    ));
+                let (a, b) = (self.squares[i].body, self.squares[j].body);
+                for l in set_lanes(near) {
+                    let m = collide(&gi.poly(l, h), &gj.poly(l, h));
+                    if m.count > 0 {
+                        let key = ((i as u64) << 48) | ((j as u64) << 8);
+                        let (ba, bb) = (self.body(l, a), self.body(l, b));
+                        deepest[l] = deepest[l].max(push_manifold(
+                            &mut self.contacts[l],
+                            [&ba, &bb],
+                            &m,
+                            [a, b],
+                            key,
+                            self.mu_voxel,
+                            self.e_voxel,
+                        ));
+                    }
                 }
             }
             // square–ground
-            let (lo, hi) = self.terrain.quads_in(gi.aabb[0], gi.aabb[2]);
-            for (qi, q) in quads.iter().enumerate().take(hi).skip(lo) {
-                if q.x1 < gi.aabb[0] || q.x0 > gi.aabb[2] || gi.aabb[1] > q.y0.max(q.y1) {
-                    continue;
-                }
-                let qp = Poly4 {
-                    v: q.vertices(),
-                    n: [[-1.0, 0.0], [0.0, -1.0], [1.0, 0.0], q.top_normal],
-                };
-                let m = collide(&gi.poly, &qp);
-                if m.count > 0 {
-                    let key = ((i as u64) << 48) | ((1u64 << 39) + ((qi as u64) << 8));
-                    deepest = deepest.max(Self::push_manifold(
-                        &mut self.contacts,
-                        &self.bodies,
-                        &m,
-                        self.squares[i].body,
-                        self.ground,
-                        key,
-                        self.mu_ground,
-                        self.e_ground,
-                    ));
+            let a = self.squares[i].body;
+            for l in (0..LANES).filter(|&l| live[l]) {
+                let ab = gi.aabb(l);
+                let (lo, hi) = self.terrain.quads_in(ab[0], ab[2]);
+                for (qi, q) in quads.iter().enumerate().take(hi).skip(lo) {
+                    if q.x1 < ab[0] || q.x0 > ab[2] || ab[1] > q.y0.max(q.y1) {
+                        continue;
+                    }
+                    let qp = Poly4 {
+                        v: q.vertices(),
+                        n: [[-1.0, 0.0], [0.0, -1.0], [1.0, 0.0], q.top_normal],
+                    };
+                    let m = collide(&gi.poly(l, h), &qp);
+                    if m.count > 0 {
+                        let key = ((i as u64) << 48) | ((1u64 << 39) + ((qi as u64) << 8));
+                        let (ba, bg) = (self.body(l, a), self.body(l, self.ground));
+                        deepest[l] = deepest[l].max(push_manifold(
+                            &mut self.contacts[l],
+                            [&ba, &bg],
+                            &m,
+                            [a, self.ground],
+                            key,
+                            self.mu_ground,
+                            self.e_ground,
+                        ));
+                    }
                 }
             }
         }
         self.last_max_depth = deepest;
     }
 
-    fn warm_start_match(&mut self) {
+    fn warm_start_match(&mut self, l: usize) {
         if !self.warm {
             return;
         }
         // manifolds are generated in increasing key order; the cache holds (key | id) sorted
+        let prev = &self.prev[l];
         let mut k = 0;
-        for c in self.contacts.iter_mut() {
-            while k < self.prev.len() && (self.prev[k].0 >> 8) < (c.key >> 8) {
+        for c in self.contacts[l].iter_mut() {
+            while k < prev.len() && (prev[k].0 >> 8) < (c.key >> 8) {
                 k += 1;
             }
             let mut j = k;
-            while j < self.prev.len() && (self.prev[j].0 >> 8) == (c.key >> 8) {
-                let id = (self.prev[j].0 & 0xff) as u8;
+            while j < prev.len() && (prev[j].0 >> 8) == (c.key >> 8) {
+                let id = (prev[j].0 & 0xff) as u8;
                 for p in &mut c.points[..c.count] {
                     if p.id == id {
-                        p.jn = self.prev[j].1;
-                        p.jt = self.prev[j].2;
+                        p.jn = prev[j].1;
+                        p.jt = prev[j].2;
                     }
                 }
                 j += 1;
@@ -581,30 +787,78 @@ impl World {
         }
     }
 
-    /// Advances the world by one time step `dt` (see the module doc for the order).
-    pub fn step(&mut self) -> Result<(), SimError> {
-        // exact rotations from the angles (position correction updated them approximately)
-        for b in &mut self.bodies[..self.ground] {
-            let (s, c) = b.angle.sin_cos();
-            b.rot = [c, s];
+    /// Advances every lane by one time step `dt` (see the module doc for the order). A lane that
+    /// fails a stability check is retired: [`World::error`] says why.
+    pub fn step(&mut self) {
+        match self.isa {
+            // SAFETY: the CPU was checked for the instruction set at construction.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => unsafe { self.step_avx512() },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => unsafe { self.step_avx2() },
+            Isa::Baseline => self.step_lanes(),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+    fn step_avx512(&mut self) {
+        self.step_lanes()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn step_avx2(&mut self) {
+        self.step_lanes()
+    }
+
+    #[inline(always)]
+    fn step_lanes(&mut self) {
+        let live = self.live;
+        let lanes = || (0..LANES).filter(move |&l| live[l]);
+        // exact rotations from the angles where position correction updated them approximately
+        for (s, e) in self.state[..self.ground].iter_mut().zip(&self.exact) {
+            for l in lanes() {
+                let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+                if same(s.angle.0[l], e[0].0[l])
+                    && same(s.rot[0].0[l], e[1].0[l])
+                    && same(s.rot[1].0[l], e[2].0[l])
+                {
+                    continue;
+                }
+                let (sn, cs) = s.angle.0[l].sin_cos();
+                s.rot[0].0[l] = cs;
+                s.rot[1].0[l] = sn;
+            }
         }
         self.detect();
-        self.warm_start_match();
+        for l in lanes() {
+            self.warm_start_match(l);
+        }
+        let mut scratch = std::mem::take(&mut self.scratch);
         let dt = self.dt;
         // integrate velocities and damp
-        for b in &mut self.bodies[..self.ground] {
-            b.vel[1] += self.gravity * dt;
-            b.vel[0] *= self.lin_damp;
-            b.vel[1] *= self.lin_damp;
-            b.omega *= self.ang_damp;
+        for s in &mut self.state[..self.ground] {
+            s.vel[1] += F64s::splat(self.gravity * dt);
+            s.vel[0] *= F64s::splat(self.lin_damp);
+            s.vel[1] *= F64s::splat(self.lin_damp);
+            s.omega *= F64s::splat(self.ang_damp);
         }
-        let bodies = &mut self.bodies;
-        for c in &mut self.contacts {
-            c.init(bodies, self.restitution_velocity, self.warm);
+        for l in lanes() {
+            self.lane_bodies(l, &mut scratch);
+            for c in &mut self.contacts[l] {
+                c.init(&mut scratch, self.restitution_velocity, self.warm);
+            }
+            for (s, b) in self.state.iter_mut().zip(&scratch) {
+                s.set_vel(l, b);
+            }
         }
+        let (props, state) = (&self.bodies, &mut self.state);
         for s in &mut self.springs {
             s.init(
-                bodies,
+                props,
+                state,
                 self.inv_m_sq,
                 self.inv_i_sq,
                 self.spring_g,
@@ -613,11 +867,11 @@ impl World {
             );
         }
         for r in &mut self.ropes {
-            r.init(bodies, self.warm);
+            r.init(props, state, self.warm, live);
         }
         let vels = &mut *self.vels;
-        for (v, b) in vels.iter_mut().zip(bodies.iter()) {
-            *v = [b.vel[0], b.vel[1], b.omega, 0.0];
+        for (v, s) in vels.iter_mut().zip(state.iter()) {
+            *v = [s.vel[0], s.vel[1], s.omega];
         }
         for it in 0..self.vel_iters {
             if it % 2 == 0 {
@@ -630,64 +884,110 @@ impl World {
                 }
             }
             for r in &mut self.ropes {
-                r.solve(vels);
+                r.solve(props, vels);
             }
-            for c in &mut self.contacts {
-                c.solve(vels);
+            for l in lanes() {
+                for c in &mut self.contacts[l] {
+                    c.solve(vels, l);
+                }
             }
         }
-        for (v, b) in vels.iter().zip(bodies.iter_mut()) {
-            b.vel = [v[0], v[1]];
-            b.omega = v[2];
+        for (v, s) in vels.iter().zip(state.iter_mut()) {
+            s.vel = [v[0], v[1]];
+            s.omega = v[2];
         }
         // integrate positions (dyn4j caps translation and rotation per step)
-        for b in &mut bodies[..self.ground] {
-            let tx = b.vel[0] * dt;
-            let ty = b.vel[1] * dt;
+        let max_t = self.max_translation;
+        let max_r = F64s::splat(self.max_rotation);
+        for (s, e) in state[..self.ground].iter_mut().zip(self.exact.iter_mut()) {
+            let tx = s.vel[0] * dt;
+            let ty = s.vel[1] * dt;
             let t2 = tx * tx + ty * ty;
-            if t2 > self.max_translation * self.max_translation {
-                let f = self.max_translation / t2.sqrt();
-                b.vel[0] *= f;
-                b.vel[1] *= f;
+            let cap = t2.gt(F64s::splat(max_t * max_t));
+            let f = max_t / t2.sqrt();
+            s.vel[0] = F64s::select(cap, s.vel[0] * f, s.vel[0]);
+            s.vel[1] = F64s::select(cap, s.vel[1] * f, s.vel[1]);
+            let r = (s.omega * dt).abs();
+            s.omega = F64s::select(r.gt(max_r), s.omega * (max_r / r), s.omega);
+            s.pos[0] += s.vel[0] * dt;
+            s.pos[1] += s.vel[1] * dt;
+            s.angle += s.omega * dt;
+            for l in lanes() {
+                let (sn, cs) = s.angle.0[l].sin_cos();
+                s.rot[0].0[l] = cs;
+                s.rot[1].0[l] = sn;
             }
-            let r = b.omega * dt;
-            if r.abs() > self.max_rotation {
-                b.omega *= self.max_rotation / r.abs();
-            }
-            b.pos[0] += b.vel[0] * dt;
-            b.pos[1] += b.vel[1] * dt;
-            b.angle += b.omega * dt;
-            let (s, c) = b.angle.sin_cos();
-            b.rot = [c, s];
+            *e = [s.angle, s.rot[0], s.rot[1]];
         }
+        let mut done = live.map(|x| !x);
         for _ in 0..self.pos_iters {
-            let mut min_sep = 0.0f64;
-            for c in &mut self.contacts {
-                min_sep =
-                    min_sep.min(c.solve_position(bodies, self.baumgarte, self.slop, self.max_corr));
+            let mut min_sep = [0.0f64; LANES];
+            for l in lanes().filter(|&l| !done[l]) {
+                if self.contacts[l].is_empty() {
+                    continue;
+                }
+                for ((o, s), p) in scratch.iter_mut().zip(self.state.iter()).zip(&self.bodies) {
+                    *o = s.get(l, p);
+                }
+                for c in &mut self.contacts[l] {
+                    min_sep[l] = min_sep[l].min(c.solve_position(
+                        &mut scratch,
+                        self.baumgarte,
+                        self.slop,
+                        self.max_corr,
+                    ));
+                }
+                for (s, b) in self.state[..self.ground].iter_mut().zip(&scratch) {
+                    s.set_pose(l, b);
+                }
             }
-            let mut ropes_ok = true;
+            let mut ropes_ok = [true; LANES];
+            let todo = done.map(|x| !x);
             for r in &mut self.ropes {
-                ropes_ok &= r.solve_position(bodies, self.max_corr, self.slop);
+                let ok = r.solve_position(
+                    &self.bodies,
+                    &mut self.state,
+                    self.max_corr,
+                    self.slop,
+                    todo,
+                );
+                for l in 0..LANES {
+                    ropes_ok[l] &= ok[l];
+                }
             }
-            if min_sep >= -3.0 * self.slop && ropes_ok {
+            for l in 0..LANES {
+                if !done[l] && min_sep[l] >= -3.0 * self.slop && ropes_ok[l] {
+                    done[l] = true;
+                }
+            }
+            if done.iter().all(|&d| d) {
                 break;
             }
         }
+        self.scratch = scratch;
         // keep impulses for the next step's warm start
-        self.prev.clear();
-        for c in &self.contacts {
-            for p in &c.points[..c.count] {
-                self.prev.push((c.key | p.id as u64, p.jn, p.jt));
+        for l in lanes() {
+            let prev = &mut self.prev[l];
+            prev.clear();
+            for c in &self.contacts[l] {
+                for p in &c.points[..c.count] {
+                    prev.push((c.key | p.id as u64, p.jn, p.jt));
+                }
             }
         }
         self.step_index += 1;
-        self.check()
+        for l in lanes() {
+            if let Err(e) = self.check(l) {
+                self.errors[l] = Some(e);
+                self.retire(l);
+            }
+        }
     }
 
-    fn check(&self) -> Result<(), SimError> {
+    fn check(&self, l: usize) -> Result<(), SimError> {
         let step = self.step_index;
-        for b in &self.bodies[..self.ground] {
+        for i in 0..self.ground {
+            let b = self.body(l, i);
             let ok = b.pos[0].is_finite() && b.pos[1].is_finite() && b.angle.is_finite();
             let v2 = b.vel[0] * b.vel[0] + b.vel[1] * b.vel[1];
             if !ok || !v2.is_finite() || !b.omega.is_finite() {
@@ -704,8 +1004,8 @@ impl World {
         // exceeds the limit, the exact measure decides: the corners' distance into the terrain
         // profile (a thin sliver such as the sawtooth's drop can give a large SAT depth for a
         // square that is barely inside the ground).
-        if self.last_max_depth > self.max_penetration {
-            let depth = self.max_penetration();
+        if self.last_max_depth[l] > self.max_penetration {
+            let depth = self.max_penetration(l);
             if depth > self.max_penetration {
                 return Err(SimError::Penetration {
                     step,
@@ -714,5 +1014,88 @@ impl World {
             }
         }
         Ok(())
+    }
+}
+
+/// One robot of a [`World`]: the lane's bodies, contacts and derived quantities.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotView<'a> {
+    world: &'a World,
+    lane: usize,
+}
+
+impl RobotView<'_> {
+    /// Its lane.
+    pub fn lane(&self) -> usize {
+        self.lane
+    }
+
+    /// Body `i` (the ground last) as a scalar body.
+    pub fn body(&self, i: usize) -> Body {
+        self.world.body(self.lane, i)
+    }
+
+    /// Contact manifolds of the last step.
+    pub fn contacts(&self) -> &[ContactConstraint] {
+        &self.world.contacts[self.lane]
+    }
+
+    /// Whether rope `r` was active (its limit violated) in the last step.
+    pub fn rope_active(&self, r: usize) -> bool {
+        self.world.ropes[r].is_active(self.lane)
+    }
+
+    /// World centre of square `i`.
+    pub fn square_centre(&self, i: usize) -> [f64; 2] {
+        self.world.square_centre(self.lane, i)
+    }
+
+    /// World position of a corner of square `i`.
+    pub fn square_corner(&self, i: usize, c: Corner) -> [f64; 2] {
+        self.world.square_corner(self.lane, i, c)
+    }
+
+    /// Outer corners of voxel `v`: NW's top-left, NE's top-right, SE's bottom-right, SW's bottom-left.
+    pub fn voxel_corners(&self, v: usize) -> [[f64; 2]; 4] {
+        [
+            self.square_corner(4 * v + NW, Corner::Tl),
+            self.square_corner(4 * v + NE, Corner::Tr),
+            self.square_corner(4 * v + SE, Corner::Br),
+            self.square_corner(4 * v + SW, Corner::Bl),
+        ]
+    }
+
+    /// Voxel centre: the mean of its four square centres (2D-VSR-Sim `Voxel.getCenter`).
+    pub fn voxel_centre(&self, v: usize) -> [f64; 2] {
+        let mut c = [0.0, 0.0];
+        for k in 0..4 {
+            let p = self.square_centre(4 * v + k);
+            c[0] += p[0];
+            c[1] += p[1];
+        }
+        [c[0] / 4.0, c[1] / 4.0]
+    }
+
+    /// Robot centre: the mean of all voxel centres (= mean of all square centres).
+    pub fn centre(&self) -> [f64; 2] {
+        let mut c = [0.0, 0.0];
+        let n = self.world.squares.len();
+        for i in 0..n {
+            let p = self.square_centre(i);
+            c[0] += p[0];
+            c[1] += p[1];
+        }
+        [c[0] / n as f64, c[1] / n as f64]
+    }
+
+    /// Deepest penetration of any square corner into the ground, m (0 when clear): the distance
+    /// from the corner to the nearest point of the terrain profile ([`Terrain::penetration_depth`]).
+    pub fn max_penetration(&self) -> f64 {
+        self.world.max_penetration(self.lane)
+    }
+
+    /// Kinetic energy of the robot, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.world.kinetic_energy(self.lane)
     }
 }
