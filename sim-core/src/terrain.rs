@@ -131,6 +131,10 @@ struct TerrainData {
     bucket_x0: f64,
     /// For each bucket, the half-open range of quads overlapping it.
     buckets: Vec<(u32, u32)>,
+    /// Sparse table of quad tops: `tops[k][i]` = max of max(y0, y1) over quads i..i + 2^k, for an
+    /// O(1) "is anything of this range as high as y" (a square clear of the ground skips the
+    /// range).
+    tops: Vec<Vec<f64>>,
 }
 
 /// A ground profile with its collision index. Cheap to clone (shared, immutable).
@@ -450,6 +454,16 @@ impl Terrain {
             }
             last = *b;
         }
+        let mut tops = vec![quads.iter().map(|q| q.y0.max(q.y1)).collect::<Vec<f64>>()];
+        while 1usize << tops.len() <= quads.len() {
+            let k = tops.len();
+            let prev = &tops[k - 1];
+            let half = 1usize << (k - 1);
+            let next = (0..=quads.len() - (1 << k))
+                .map(|i| prev[i].max(prev[i + half]))
+                .collect();
+            tops.push(next);
+        }
         Ok(Terrain {
             data: Arc::new(TerrainData {
                 name,
@@ -457,6 +471,7 @@ impl Terrain {
                 quads,
                 bucket_x0,
                 buckets,
+                tops,
             }),
         })
     }
@@ -563,6 +578,19 @@ impl Terrain {
             (fb as usize).min(nb - 1)
         };
         (d.buckets[ba].0 as usize, d.buckets[bb].1 as usize)
+    }
+
+    /// The highest point, max(y0, y1), of the quadrilaterals [`Terrain::quads_in`] gives for
+    /// x ∈ [xa, xb] (−∞ for none): a box whose bottom is above it touches none of them. O(1).
+    #[inline]
+    pub fn top_in(&self, xa: f64, xb: f64) -> f64 {
+        let (lo, hi) = self.quads_in(xa, xb);
+        if lo >= hi {
+            return f64::NEG_INFINITY;
+        }
+        let t = &self.data.tops;
+        let k = (usize::BITS - 1 - (hi - lo).leading_zeros()) as usize;
+        t[k][lo].max(t[k][hi - (1 << k)])
     }
 
     /// The built-in terrains and parametric specs with their parameters (for `vsr terrains`).

@@ -73,7 +73,7 @@ pub struct Spring {
     n: [F64s; 2],
     cra: F64s,
     crb: F64s,
-    mass: F64s,
+    neg_mass: F64s, // −m'
     gamma: F64s,
     bias: F64s,
     // 1/m_a, 1/I_a, 1/m_b, 1/I_b: the velocity change per unit impulse, (n/m, (r×n)/I), is formed
@@ -157,7 +157,7 @@ impl Spring {
         let inv_ref = 2.0 * inv_m_sq + inv_i_sq * (csa * csa + csb * csb);
         self.gamma = g * inv_ref;
         self.bias = (len - self.rest) * beta;
-        self.mass = 1.0 / (inv_act + self.gamma);
+        self.neg_mass = -(1.0 / (inv_act + self.gamma));
         self.n = n;
         self.cra = cra;
         self.crb = crb;
@@ -178,7 +178,7 @@ impl Spring {
         let [vax, vay, wa] = vels[ia];
         let [vbx, vby, wb] = vels[ib];
         let jv = n[0] * (vax - vbx) + n[1] * (vay - vby) + wa * self.cra - wb * self.crb;
-        let l = -self.mass * (jv + self.bias + self.gamma * self.impulse);
+        let l = self.neg_mass * (jv + self.bias + self.gamma * self.impulse);
         self.impulse += l;
         let [ima, iia, imb, iib] = self.inv;
         vels[ia] = [

@@ -50,6 +50,24 @@ pub const SW: usize = 3;
 /// Springs per voxel (4 side-internal, 4 side-external, 8 side-cross, 2 central-cross).
 pub const SPRINGS_PER_VOXEL: usize = 18;
 
+/// The collidable square pairs (i < j) between two voxels.
+#[derive(Clone, Debug)]
+struct VoxelPairs {
+    voxels: (usize, usize),
+    squares: Vec<(u32, u32)>,
+}
+
+/// Bits of the lanes where boxes `a` and `b` (min x, min y, max x, max y) overlap or touch: apart
+/// iff one ends before the other begins, and a > b ⟺ a − b > 0 for finite values.
+#[inline(always)]
+fn overlap_bits(a: &[F64s; 4], b: &[F64s; 4]) -> u32 {
+    (a[0] - b[2])
+        .max_finite(b[0] - a[2])
+        .max_finite(a[1] - b[3])
+        .max_finite(b[1] - a[3])
+        .le_zero_bits()
+}
+
 /// A square's centre, rotation and bounding box in every lane (collision detection).
 #[derive(Clone, Copy, Debug, Default)]
 struct SquareGeom {
@@ -133,9 +151,16 @@ pub struct World {
     /// Contact manifolds of the current step per lane, in increasing key order.
     contacts: Vec<Vec<ContactConstraint>>,
     prev: Vec<Vec<(u64, f64, f64)>>,
-    pairs: Vec<(u32, u32)>,
+    /// Collidable square pairs (different voxels — a voxel's squares are all jointed — and
+    /// different bodies — welded squares are one body), grouped by voxel pair.
+    pairs: Vec<VoxelPairs>,
+    voxel_boxes: Vec<[F64s; 4]>,
     geom: Vec<SquareGeom>,
+    /// Lane-scalar copies of the bodies for the per-lane contact work; only the bodies a lane's
+    /// contacts touch are copied in and out (the ground's entry never changes).
     scratch: Vec<Body>,
+    /// The dynamic bodies each lane's contacts touch.
+    touched: Vec<Vec<usize>>,
     terrain: Terrain,
     ground: usize,
     half: f64,
@@ -488,11 +513,20 @@ impl World {
         }
         // collidable square pairs: different voxels (squares of one voxel are all jointed) and
         // different bodies (welded squares are one rigid body)
-        let mut pairs = Vec::new();
-        for i in 0..4 * nv {
-            for j in i + 1..4 * nv {
-                if squares[i].voxel != squares[j].voxel && squares[i].body != squares[j].body {
-                    pairs.push((i as u32, j as u32));
+        // grouped by voxel pair, so that two voxels whose boxes are apart skip all their pairs
+        let mut pairs: Vec<VoxelPairs> = Vec::new();
+        for va in 0..nv {
+            for vb in va + 1..nv {
+                let squares_ab: Vec<(u32, u32)> = (4 * va..4 * va + 4)
+                    .flat_map(|i| (4 * vb..4 * vb + 4).map(move |j| (i, j)))
+                    .filter(|&(i, j)| squares[i].body != squares[j].body)
+                    .map(|(i, j)| (i as u32, j as u32))
+                    .collect();
+                if !squares_ab.is_empty() {
+                    pairs.push(VoxelPairs {
+                        voxels: (va, vb),
+                        squares: squares_ab,
+                    });
                 }
             }
         }
@@ -505,6 +539,7 @@ impl World {
             state: bodies.iter().map(BodyLanes::splat).collect(),
             exact: vec![[F64s::splat(f64::NAN); 3]; bodies.len()],
             scratch: bodies.clone(),
+            touched: vec![Vec::with_capacity(16); LANES],
             bodies,
             squares,
             springs,
@@ -514,6 +549,7 @@ impl World {
             contacts: (0..LANES).map(|_| Vec::with_capacity(64)).collect(),
             prev: (0..LANES).map(|_| Vec::with_capacity(128)).collect(),
             pairs,
+            voxel_boxes: vec![[F64s::ZERO; 4]; nv],
             geom: vec![SquareGeom::default(); 4 * nv],
             terrain: terrain.clone(),
             ground,
@@ -599,13 +635,6 @@ impl World {
         }
     }
 
-    /// Lane `l` as scalar bodies (the ground last).
-    fn lane_bodies(&self, l: usize, out: &mut [Body]) {
-        for ((o, s), p) in out.iter_mut().zip(&self.state).zip(&self.bodies) {
-            *o = s.get(l, p);
-        }
-    }
-
     /// Stops lane `l`: back to the initial state with no impulses, skipped by the per-lane work
     /// (so a blown-up lane holds no NaN or denormal values that could slow its neighbours).
     fn retire(&mut self, l: usize) {
@@ -680,34 +709,43 @@ impl World {
         }
     }
 
-    /// Collision detection of every live lane: bounding boxes of square pairs tested in all lanes
-    /// at once, the narrow phase per lane. Each lane's manifolds come in increasing key order.
+    /// Collision detection of every live lane: bounding boxes tested in all lanes at once (voxel
+    /// pairs, then their square pairs; the robot's box against the ground), the narrow phase per
+    /// lane. Each lane's manifolds are then sorted by key: the order of the scalar engine.
     #[inline(always)]
     fn detect(&mut self) {
         self.update_geometry();
-        let live = self.live;
-        let live_bits = bits(live);
+        let live_bits = bits(self.live);
         for l in 0..LANES {
             self.contacts[l].clear();
         }
         let mut deepest = [0.0f64; LANES];
-        let mut pi = 0;
         let h = self.half;
-        let quads = self.terrain.quads();
-        for i in 0..self.squares.len() {
-            let gi = self.geom[i];
-            // square–square
-            while pi < self.pairs.len() && self.pairs[pi].0 as usize == i {
-                let j = self.pairs[pi].1 as usize;
-                pi += 1;
-                let gj = &self.geom[j];
-                // apart in a lane iff one box ends before the other begins (a > b ⟺ a − b > 0
-                // for finite values)
-                let sep = (gi.aabb[0] - gj.aabb[2])
-                    .max_finite(gj.aabb[0] - gi.aabb[2])
-                    .max_finite(gi.aabb[1] - gj.aabb[3])
-                    .max_finite(gj.aabb[1] - gi.aabb[3]);
-                let near = sep.le_zero_bits() & live_bits;
+        // voxel boxes and the robot's box
+        for (v, vb) in self.voxel_boxes.iter_mut().enumerate() {
+            let g = &self.geom[4 * v..4 * v + 4];
+            let mut b = g[0].aabb;
+            for q in &g[1..] {
+                b = [
+                    b[0].zip(q.aabb[0], f64::min),
+                    b[1].zip(q.aabb[1], f64::min),
+                    b[2].zip(q.aabb[2], f64::max),
+                    b[3].zip(q.aabb[3], f64::max),
+                ];
+            }
+            *vb = b;
+        }
+        // square–square
+        for group in &self.pairs {
+            let (va, vb) = group.voxels;
+            let groupwise = overlap_bits(&self.voxel_boxes[va], &self.voxel_boxes[vb]) & live_bits;
+            if groupwise == 0 {
+                continue;
+            }
+            for &(i, j) in &group.squares {
+                let (i, j) = (i as usize, j as usize);
+                let (gi, gj) = (&self.geom[i], &self.geom[j]);
+                let near = overlap_bits(&gi.aabb, &gj.aabb) & groupwise;
                 if near == 0 {
                     continue;
                 }
@@ -729,9 +767,23 @@ impl World {
                     }
                 }
             }
-            // square–ground
+        }
+        // square–ground: per lane, the highest terrain under the robot; a square above it in every
+        // lane is skipped
+        let mut top = F64s::splat(f64::NEG_INFINITY);
+        for l in set_lanes(live_bits) {
+            let mut x = [f64::INFINITY, f64::NEG_INFINITY];
+            for vb in &self.voxel_boxes {
+                x = [x[0].min(vb[0].0[l]), x[1].max(vb[2].0[l])];
+            }
+            top.0[l] = self.terrain.top_in(x[0], x[1]);
+        }
+        let quads = self.terrain.quads();
+        for i in 0..self.squares.len() {
+            let gi = &self.geom[i];
+            let low = (gi.aabb[1] - top).le_zero_bits() & live_bits;
             let a = self.squares[i].body;
-            for l in (0..LANES).filter(|&l| live[l]) {
+            for l in set_lanes(low) {
                 let ab = gi.aabb(l);
                 let (lo, hi) = self.terrain.quads_in(ab[0], ab[2]);
                 for (qi, q) in quads.iter().enumerate().take(hi).skip(lo) {
@@ -758,6 +810,9 @@ impl World {
                     }
                 }
             }
+        }
+        for c in &mut self.contacts {
+            c.sort_unstable_by_key(|c| c.key);
         }
         self.last_max_depth = deepest;
     }
@@ -835,6 +890,15 @@ impl World {
         self.detect();
         for l in lanes() {
             self.warm_start_match(l);
+            let t = &mut self.touched[l];
+            t.clear();
+            for c in &self.contacts[l] {
+                for b in [c.a, c.b] {
+                    if b != self.ground && !t.contains(&b) {
+                        t.push(b);
+                    }
+                }
+            }
         }
         let mut scratch = std::mem::take(&mut self.scratch);
         let dt = self.dt;
@@ -846,12 +910,14 @@ impl World {
             s.omega *= F64s::splat(self.ang_damp);
         }
         for l in lanes() {
-            self.lane_bodies(l, &mut scratch);
+            for &b in &self.touched[l] {
+                scratch[b] = self.state[b].get(l, &self.bodies[b]);
+            }
             for c in &mut self.contacts[l] {
                 c.init(&mut scratch, self.restitution_velocity, self.warm);
             }
-            for (s, b) in self.state.iter_mut().zip(&scratch) {
-                s.set_vel(l, b);
+            for &b in &self.touched[l] {
+                self.state[b].set_vel(l, &scratch[b]);
             }
         }
         let (props, state) = (&self.bodies, &mut self.state);
@@ -926,8 +992,8 @@ impl World {
                 if self.contacts[l].is_empty() {
                     continue;
                 }
-                for ((o, s), p) in scratch.iter_mut().zip(self.state.iter()).zip(&self.bodies) {
-                    *o = s.get(l, p);
+                for &b in &self.touched[l] {
+                    scratch[b] = self.state[b].get(l, &self.bodies[b]);
                 }
                 for c in &mut self.contacts[l] {
                     min_sep[l] = min_sep[l].min(c.solve_position(
@@ -937,8 +1003,8 @@ impl World {
                         self.max_corr,
                     ));
                 }
-                for (s, b) in self.state[..self.ground].iter_mut().zip(&scratch) {
-                    s.set_pose(l, b);
+                for &b in &self.touched[l] {
+                    self.state[b].set_pose(l, &scratch[b]);
                 }
             }
             let mut ropes_ok = [true; LANES];
