@@ -66,7 +66,7 @@ pub struct Spring {
     pub rest0: f64,
     /// Length at full expansion (u = −1), m.
     pub max_len: f64,
-    /// Current rest length per lane, m (set by the controller).
+    /// Current rest length per lane, m (from the voxel's control, applied at the start of a step).
     pub rest: F64s,
     /// Accumulated impulse per lane, N·s (warm-started).
     pub impulse: F64s,
@@ -108,16 +108,20 @@ impl Spring {
         }
     }
 
-    /// Sets lane `l`'s rest length from control u ∈ [−1, 1] (2D-VSR-Sim
+    /// Sets the rest lengths from the controls u ∈ [−1, 1] of every lane (2D-VSR-Sim
     /// `ControllableVoxel.applyForce`): u ≥ 0 contracts towards `min_len`, u < 0 expands towards
     /// `max_len`.
-    #[inline]
-    pub fn actuate(&mut self, l: usize, u: f64) {
-        self.rest.0[l] = if u >= 0.0 {
-            self.rest0 - (self.rest0 - self.min_len) * u
-        } else {
-            self.rest0 + (self.max_len - self.rest0) * (-u)
-        };
+    #[inline(always)]
+    pub fn actuate(&mut self, u: F64s) {
+        let contract = self.rest0 - (self.rest0 - self.min_len) * u;
+        let expand = self.rest0 + (self.max_len - self.rest0) * (-u);
+        let mut r = expand;
+        for i in 0..super::lanes::LANES {
+            if u.0[i] >= 0.0 {
+                r.0[i] = contract.0[i];
+            }
+        }
+        self.rest = r;
     }
 
     /// Per-step set-up and warm start. `inv_m_sq`, `inv_i_sq`: one square's inverse mass and inertia;

@@ -143,8 +143,10 @@ pub struct World {
     /// ([`schedule`]) so that springs sharing a body sit far apart and their dependency chains
     /// overlap in the CPU, without changing the order of any two springs that share a body.
     pub springs: Vec<Spring>,
-    /// Indices into `springs` of each voxel's 18 springs (for actuation).
-    voxel_springs: Vec<Vec<usize>>,
+    /// The voxel of each spring (for actuation).
+    spring_voxel: Vec<usize>,
+    /// Control u of each voxel in every lane, applied to the springs at the start of the step.
+    controls: Vec<F64s>,
     /// Ropes, 4 per voxel (empty when the preset disables them).
     pub ropes: Vec<Rope>,
     vels: Box<Vels>,
@@ -507,10 +509,7 @@ impl World {
             .map(|k| kind_major[k])
             .collect();
         let springs: Vec<Spring> = order.iter().map(|&i| springs_vm[i]).collect();
-        let mut voxel_springs = vec![Vec::with_capacity(SPRINGS_PER_VOXEL); nv];
-        for (pos, &i) in order.iter().enumerate() {
-            voxel_springs[i / SPRINGS_PER_VOXEL].push(pos);
-        }
+        let spring_voxel: Vec<usize> = order.iter().map(|&i| i / SPRINGS_PER_VOXEL).collect();
         // collidable square pairs: different voxels (squares of one voxel are all jointed) and
         // different bodies (welded squares are one rigid body)
         // grouped by voxel pair, so that two voxels whose boxes are apart skip all their pairs
@@ -543,7 +542,8 @@ impl World {
             bodies,
             squares,
             springs,
-            voxel_springs,
+            spring_voxel,
+            controls: vec![F64s::ZERO; nv],
             ropes,
             vels: Box::new([[F64s::ZERO; 3]; 256]),
             contacts: (0..LANES).map(|_| Vec::with_capacity(64)).collect(),
@@ -627,12 +627,11 @@ impl World {
         }
     }
 
-    /// Sets the control u of voxel `v` in lane `l` (rest lengths of its 18 springs).
+    /// Sets the control u of voxel `v` in lane `l`: the rest lengths of its 18 springs for the
+    /// next step.
     #[inline]
     pub fn actuate_voxel(&mut self, l: usize, v: usize, u: f64) {
-        for &k in &self.voxel_springs[v] {
-            self.springs[k].actuate(l, u);
-        }
+        self.controls[v].0[l] = u;
     }
 
     /// Stops lane `l`: back to the initial state with no impulses, skipped by the per-lane work
@@ -644,6 +643,9 @@ impl World {
         }
         for s in &mut self.springs {
             s.reset_lane(l);
+        }
+        for u in &mut self.controls {
+            u.0[l] = 0.0;
         }
         for r in &mut self.ropes {
             r.reset_lane(l);
@@ -871,6 +873,9 @@ impl World {
     #[inline(always)]
     fn step_lanes(&mut self) {
         let live = self.live;
+        for (s, &v) in self.springs.iter_mut().zip(&self.spring_voxel) {
+            s.actuate(self.controls[v]);
+        }
         let lanes = || (0..LANES).filter(move |&l| live[l]);
         // exact rotations from the angles where position correction updated them approximately
         for (s, e) in self.state[..self.ground].iter_mut().zip(&self.exact) {
