@@ -1,7 +1,8 @@
 //! `vsr bench`: evaluations per second per core on each paper terrain.
 //!
-//! Each terrain evaluates the same random genomes one after another on one thread, so the figure is
-//! per core. The machine is shared and noisy, so the table also gives every terrain's cost as a ratio
+//! Each terrain evaluates the same random genomes on one thread, so the figure is per core: in
+//! lock-step packs of `sim_core::LANES` as batches are evaluated (`--alone`: one at a time, the
+//! single-evaluation path; the outcomes are bit-identical either way). The machine is shared and noisy, so the table also gives every terrain's cost as a ratio
 //! to flat ground measured in the same run; `cargo bench -p sim-core` gives the statistically
 //! careful numbers.
 
@@ -9,7 +10,7 @@ use std::io::Write;
 use std::time::Instant;
 
 use clap::Args;
-use sim_core::{evaluate, EvalConfig, Terrain, PAPER_TERRAINS};
+use sim_core::{evaluate, evaluate_pack, EvalConfig, Terrain, LANES, PAPER_TERRAINS};
 
 use super::error::{CliError, CliResult};
 use super::input;
@@ -30,6 +31,9 @@ pub struct BenchArgs {
     /// Only these terrains (comma-separated specs); default: the six paper terrains.
     #[arg(long, value_delimiter = ',')]
     pub terrains: Vec<String>,
+    /// Evaluate one genome at a time instead of in lock-step packs.
+    #[arg(long)]
+    pub alone: bool,
     /// One JSON object a line.
     #[arg(long)]
     pub json: bool,
@@ -59,8 +63,14 @@ pub fn run(args: &BenchArgs) -> CliResult {
     if !args.json {
         writeln!(
             out,
-            "{} evaluations of {} s per terrain, one thread",
-            args.evaluations, cfg.duration_s
+            "{} evaluations of {} s per terrain, one thread, {}",
+            args.evaluations,
+            cfg.duration_s,
+            if args.alone {
+                "one at a time".to_string()
+            } else {
+                format!("in lock-step packs of {LANES}")
+            }
         )?;
         writeln!(
             out,
@@ -73,8 +83,13 @@ pub fn run(args: &BenchArgs) -> CliResult {
         let start = Instant::now();
         let mut errors = 0usize;
         let mut checksum = 0.0;
-        for g in &genomes {
-            match evaluate(g, terrain, &cfg) {
+        let results = if args.alone {
+            genomes.iter().map(|g| evaluate(g, terrain, &cfg)).collect()
+        } else {
+            evaluate_pack(&genomes, terrain, &cfg)
+        };
+        for r in results {
+            match r {
                 Ok(ev) => checksum += ev.fitness,
                 Err(_) => errors += 1,
             }
@@ -84,6 +99,7 @@ pub fn run(args: &BenchArgs) -> CliResult {
         if args.json {
             let line = serde_json::json!({
                 "terrain": terrain.name(),
+                "mode": if args.alone { "alone" } else { "pack" },
                 "ms_per_eval": ms,
                 "evals_per_s_per_core": 1e3 / ms,
                 "ratio_to_first": ms / base,

@@ -130,7 +130,7 @@ impl ContactConstraint {
 
     /// One velocity iteration in lane `lane` of `vels`: friction of every point, then the normal
     /// impulses.
-    #[inline]
+    #[inline(always)]
     pub fn solve(&mut self, vels: &mut Vels, lane: usize) {
         let n = self.normal;
         let t = [n[1], -n[0]];

@@ -255,9 +255,9 @@ impl Rope {
         self.active[l]
     }
 
+    /// Anchor offsets, separation vector and length in every lane.
     #[inline(always)]
-    fn geometry(&self, props: &[Body], state: &[BodyLanes]) -> RopeGeometry {
-        let (pa, pb) = (&props[self.a], &props[self.b]);
+    fn span(&self, state: &[BodyLanes]) -> ([F64s; 2], [F64s; 2], [F64s; 2], F64s) {
         let (ba, bb) = (&state[self.a], &state[self.b]);
         let ra = rot_lanes(ba.rot, self.la);
         let rb = rot_lanes(bb.rot, self.lb);
@@ -266,6 +266,26 @@ impl Rope {
             ba.pos[1] + ra[1] - bb.pos[1] - rb[1],
         ];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        (ra, rb, d, len)
+    }
+
+    #[inline(always)]
+    fn geometry(&self, props: &[Body], state: &[BodyLanes]) -> RopeGeometry {
+        let (ra, rb, d, len) = self.span(state);
+        self.geometry_of(props, ra, rb, d, len)
+    }
+
+    /// The normal and effective mass from [`Rope::span`] (divisions: only for active ropes).
+    #[inline(always)]
+    fn geometry_of(
+        &self,
+        props: &[Body],
+        ra: [F64s; 2],
+        rb: [F64s; 2],
+        d: [F64s; 2],
+        len: F64s,
+    ) -> RopeGeometry {
+        let (pa, pb) = (&props[self.a], &props[self.b]);
         let far = len.gt(F64s::splat(1e-9));
         let n = [
             F64s::select(far, d[0] / len, F64s::splat(1.0)),
@@ -288,8 +308,8 @@ impl Rope {
     /// Per-step set-up and warm start, in the lanes of `live`.
     #[inline(always)]
     pub fn init(&mut self, props: &[Body], state: &mut [BodyLanes], warm: bool, live: Mask) {
-        let g = self.geometry(props, state);
-        self.active = and(g.len.lt(F64s::splat(self.min_len)), live);
+        let (ra, rb, d, len) = self.span(state);
+        self.active = and(len.lt(F64s::splat(self.min_len)), live);
         if !warm {
             self.impulse = F64s::ZERO;
         }
@@ -297,6 +317,7 @@ impl Rope {
         if !any(self.active) {
             return;
         }
+        let g = self.geometry_of(props, ra, rb, d, len);
         self.n = g.n;
         self.ra = g.ra;
         self.rb = g.rb;

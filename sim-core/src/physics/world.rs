@@ -250,7 +250,7 @@ pub fn schedule(ends: &[[usize; 2]], bodies: usize) -> Vec<usize> {
     for (i, e) in ends.iter().enumerate() {
         for &b in e {
             let p = last[b];
-            if p != usize::MAX && !preds[i].contains(&p) {
+            if p != usize::MAX && p != i && !preds[i].contains(&p) {
                 preds[i].push(p);
                 succs[p].push(i);
             }
@@ -278,8 +278,9 @@ pub fn schedule(ends: &[[usize; 2]], bodies: usize) -> Vec<usize> {
                 })
                 .then(b.cmp(&a))
         };
+        // the graph is acyclic (edges point forwards), so something is always ready
         let Some(k) = ready.iter().max_by(pick).copied() else {
-            break;
+            unreachable!("constraint schedule: nothing ready at slot {t} of {n}");
         };
         ready.retain(|&x| x != k);
         order.push(k);
@@ -538,7 +539,7 @@ impl World {
             state: bodies.iter().map(BodyLanes::splat).collect(),
             exact: vec![[F64s::splat(f64::NAN); 3]; bodies.len()],
             scratch: bodies.clone(),
-            touched: vec![Vec::with_capacity(16); LANES],
+            touched: (0..LANES).map(|_| Vec::with_capacity(16)).collect(),
             bodies,
             squares,
             springs,
@@ -1168,5 +1169,98 @@ impl RobotView<'_> {
     /// Kinetic energy of the robot, J.
     pub fn kinetic_energy(&self) -> f64 {
         self.world.kinetic_energy(self.lane)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pack() -> World {
+        let mut w = World::with_lanes(
+            &Preset::vsr2d_v121(),
+            &Shape::biped(),
+            &Terrain::parse("spiky").expect("terrain"),
+            LANES - 1,
+        )
+        .expect("world");
+        for l in 0..LANES - 1 {
+            for v in 0..5 {
+                w.actuate_voxel(l, v, ((l * 5 + v) as f64 * 0.37).sin());
+            }
+        }
+        w
+    }
+
+    fn state_bits(w: &World) -> Vec<u64> {
+        w.state
+            .iter()
+            .flat_map(|s| {
+                [
+                    s.pos[0], s.pos[1], s.angle, s.rot[0], s.rot[1], s.vel[0], s.vel[1], s.omega,
+                ]
+            })
+            .flat_map(|x| x.0)
+            .map(f64::to_bits)
+            .collect()
+    }
+
+    /// The AVX-512, AVX2 and baseline builds of the step give the same bits.
+    #[test]
+    fn every_instruction_set_steps_alike() {
+        let mut isas = vec![Isa::Baseline];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                isas.push(Isa::Avx2);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                isas.push(Isa::Avx512);
+            }
+        }
+        let runs: Vec<Vec<u64>> = isas
+            .iter()
+            .map(|&isa| {
+                let mut w = pack();
+                w.isa = isa;
+                for _ in 0..240 {
+                    w.step();
+                }
+                assert!((0..LANES - 1).all(|l| w.error(l).is_none()));
+                state_bits(&w)
+            })
+            .collect();
+        for (isa, r) in isas.iter().zip(&runs) {
+            assert!(r == &runs[0], "{isa:?} differs from the baseline build");
+        }
+    }
+
+    /// The schedule is a permutation that keeps every pair of constraints sharing a body in order,
+    /// and spreads a chain of dependent constraints apart.
+    #[test]
+    fn schedule_keeps_the_order_of_constraints_that_share_a_body() {
+        let ends: Vec<[usize; 2]> = (0..60).map(|i| [i % 7, (i * 3 + 1) % 11]).collect();
+        let order = schedule(&ends, 11);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..60).collect::<Vec<_>>());
+        let pos: Vec<usize> = {
+            let mut p = vec![0; 60];
+            for (k, &i) in order.iter().enumerate() {
+                p[i] = k;
+            }
+            p
+        };
+        for i in 0..60 {
+            for j in i + 1..60 {
+                let share = ends[i].iter().any(|b| ends[j].contains(b));
+                if share {
+                    assert!(pos[i] < pos[j], "{i} and {j} share a body but were swapped");
+                }
+            }
+        }
+        // a plain sweep puts constraint i and i + 1 (often dependent) side by side; the schedule
+        // moves some of them apart
+        assert_ne!(order, (0..60).collect::<Vec<_>>());
     }
 }
