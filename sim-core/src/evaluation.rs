@@ -13,7 +13,7 @@ use thiserror::Error;
 
 use crate::controller::{Gait, GeneMapping, Genome};
 use crate::physics::body::Corner;
-use crate::physics::lanes::LANES;
+use crate::physics::lanes::{F64x8, Lanes, LANES};
 use crate::physics::world::{RobotView, World, NE, NW, SW};
 use crate::preset::Preset;
 use crate::robot::Shape;
@@ -148,8 +148,8 @@ pub struct Evaluation {
 /// Robots of one [`World`] and their controllers: the driver shared by [`Simulation`] (one lane)
 /// and [`evaluate_pack`] (up to [`LANES`]).
 #[derive(Debug, Clone)]
-struct Pack {
-    world: World,
+struct Pack<V: Lanes> {
+    world: World<V>,
     gaits: Vec<Gait>,
     mapping: GeneMapping,
     columns: Vec<usize>,
@@ -173,9 +173,9 @@ fn check_genome(genome: &Genome, shape: &Shape) -> Result<(), SimError> {
     Ok(())
 }
 
-impl Pack {
-    /// Builds and places one robot per genome (each checked to fit the shape; at most [`LANES`]).
-    fn new(genomes: &[&Genome], terrain: &Terrain, cfg: &EvalConfig) -> Result<Pack, SimError> {
+impl<V: Lanes> Pack<V> {
+    /// Builds and places one robot per genome (each checked to fit the shape; at most `V::N`).
+    fn new(genomes: &[&Genome], terrain: &Terrain, cfg: &EvalConfig) -> Result<Pack<V>, SimError> {
         let world = World::with_lanes(&cfg.preset, &cfg.shape, terrain, genomes.len())?;
         let nv = cfg.shape.len();
         let mut p = Pack {
@@ -265,7 +265,7 @@ impl Pack {
 /// A live robot on a terrain, stepped one `dt` at a time (for the ROS simulation node and tests).
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    pack: Pack,
+    pack: Pack<f64>,
 }
 
 fn shoelace(c: &[[f64; 2]; 4]) -> f64 {
@@ -320,7 +320,7 @@ impl Simulation {
     }
 
     /// The robot's physics (bodies, contacts, energy), read-only.
-    pub fn world(&self) -> RobotView<'_> {
+    pub fn world(&self) -> RobotView<'_, f64> {
         self.pack.world.robot(0)
     }
 
@@ -459,10 +459,13 @@ fn run_pack(
     let slots: Vec<usize> = (0..genomes.len()).filter(|&i| out[i].is_none()).collect();
     if !slots.is_empty() {
         let loaded: Vec<&Genome> = slots.iter().map(|&i| &genomes[i]).collect();
-        let results = match Pack::new(&loaded, terrain, cfg) {
-            Ok(pack) => run_episodes(pack, cfg),
-            Err(e) => vec![Err(e); loaded.len()],
-        };
+        // one robot alone runs scalar; more share the lanes of a pack
+        let results = if loaded.len() == 1 {
+            Pack::<f64>::new(&loaded, terrain, cfg).map(|p| run_episodes(p, cfg))
+        } else {
+            Pack::<F64x8>::new(&loaded, terrain, cfg).map(|p| run_episodes(p, cfg))
+        }
+        .unwrap_or_else(|e| vec![Err(e); loaded.len()]);
         for (&i, r) in slots.iter().zip(results) {
             out[i] = Some(r);
         }
@@ -472,7 +475,10 @@ fn run_pack(
         .collect()
 }
 
-fn run_episodes(mut pack: Pack, cfg: &EvalConfig) -> Vec<Result<Evaluation, SimError>> {
+fn run_episodes<V: Lanes>(
+    mut pack: Pack<V>,
+    cfg: &EvalConfig,
+) -> Vec<Result<Evaluation, SimError>> {
     let n = pack.gaits.len();
     let mut eps: Vec<Episode> = (0..n)
         .map(|l| Episode {

@@ -15,6 +15,12 @@
 //!
 //! Pure library: no I/O, no global state, no threads of its own besides rayon in [`batch`].
 //!
+//! **Speed.** Robots of a batch share their topology, so [`LANES`] of them are stepped in lock-step,
+//! one per SIMD lane ([`physics::lanes`], [`evaluate_pack`]); contacts and the narrow phase run per
+//! lane. Every lane does the scalar engine's operations in the scalar order, so an outcome is
+//! bit-identical whatever pack, lane or neighbours it gets, and identical to the scalar engine this
+//! crate had before the packs (`examples/fingerprint.rs` prints the same checksum).
+//!
 //! ```
 //! use sim_core::{evaluate, EvalConfig, Genome, Shape, Terrain};
 //! let cfg = EvalConfig { duration_s: 1.0, ..EvalConfig::default() };

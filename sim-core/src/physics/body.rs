@@ -1,11 +1,11 @@
 //! Rigid bodies and the corner squares (fixtures) they carry.
 
-use super::lanes::{and, F64s, Mask};
+use super::lanes::Lanes;
 
 /// Solver velocity state of up to 256 bodies in every lane: (vx, vy, ω) each. The velocity
 /// iterations run on this fixed-size array indexed by `u8`, so the hot loops need no bounds checks;
 /// shapes are limited to 64 voxels, i.e. at most 131 bodies with the ground.
-pub type Vels = [[F64s; 3]; 256];
+pub type Vels<V> = [[V; 3]; 256];
 
 /// Index into [`Vels`] (the body index truncated to `u8`; body counts are checked ≤ 256).
 #[inline(always)]
@@ -33,13 +33,13 @@ pub fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// [`rot`] of a body-frame vector by every lane's rotation.
 #[inline(always)]
-pub fn rot_lanes(r: [F64s; 2], v: [f64; 2]) -> [F64s; 2] {
+pub fn rot_lanes<V: Lanes>(r: [V; 2], v: [f64; 2]) -> [V; 2] {
     [r[0] * v[0] - r[1] * v[1], r[1] * v[0] + r[0] * v[1]]
 }
 
 /// [`cross`] in every lane.
 #[inline(always)]
-pub fn cross_lanes(a: [F64s; 2], b: [F64s; 2]) -> F64s {
+pub fn cross_lanes<V: Lanes>(a: [V; 2], b: [V; 2]) -> V {
     a[0] * b[1] - a[1] * b[0]
 }
 
@@ -105,28 +105,28 @@ impl Body {
 /// The pose and velocity of one body in every lane (structure of arrays); its mass and inertia are
 /// the same in every lane and stay in [`Body`].
 #[derive(Clone, Copy, Debug, Default)]
-pub struct BodyLanes {
+pub struct BodyLanes<V> {
     /// Centre of mass, world, m.
-    pub pos: [F64s; 2],
+    pub pos: [V; 2],
     /// Orientation θ, rad.
-    pub angle: F64s,
+    pub angle: V,
     /// (cos θ, sin θ).
-    pub rot: [F64s; 2],
+    pub rot: [V; 2],
     /// Linear velocity, m/s.
-    pub vel: [F64s; 2],
+    pub vel: [V; 2],
     /// Angular velocity, rad/s.
-    pub omega: F64s,
+    pub omega: V,
 }
 
-impl BodyLanes {
+impl<V: Lanes> BodyLanes<V> {
     /// `b`'s pose and velocity in every lane.
-    pub fn splat(b: &Body) -> BodyLanes {
+    pub fn splat(b: &Body) -> BodyLanes<V> {
         BodyLanes {
-            pos: b.pos.map(F64s::splat),
-            angle: F64s::splat(b.angle),
-            rot: b.rot.map(F64s::splat),
-            vel: b.vel.map(F64s::splat),
-            omega: F64s::splat(b.omega),
+            pos: b.pos.map(V::splat),
+            angle: V::splat(b.angle),
+            rot: b.rot.map(V::splat),
+            vel: b.vel.map(V::splat),
+            omega: V::splat(b.omega),
         }
     }
 
@@ -134,11 +134,11 @@ impl BodyLanes {
     #[inline]
     pub fn get(&self, l: usize, props: &Body) -> Body {
         Body {
-            pos: [self.pos[0].0[l], self.pos[1].0[l]],
-            angle: self.angle.0[l],
-            rot: [self.rot[0].0[l], self.rot[1].0[l]],
-            vel: [self.vel[0].0[l], self.vel[1].0[l]],
-            omega: self.omega.0[l],
+            pos: [self.pos[0].get(l), self.pos[1].get(l)],
+            angle: self.angle.get(l),
+            rot: [self.rot[0].get(l), self.rot[1].get(l)],
+            vel: [self.vel[0].get(l), self.vel[1].get(l)],
+            omega: self.omega.get(l),
             ..*props
         }
     }
@@ -146,19 +146,19 @@ impl BodyLanes {
     /// Stores `b`'s pose (position, angle, rotation) in lane `l`.
     #[inline]
     pub fn set_pose(&mut self, l: usize, b: &Body) {
-        self.pos[0].0[l] = b.pos[0];
-        self.pos[1].0[l] = b.pos[1];
-        self.angle.0[l] = b.angle;
-        self.rot[0].0[l] = b.rot[0];
-        self.rot[1].0[l] = b.rot[1];
+        self.pos[0].set(l, b.pos[0]);
+        self.pos[1].set(l, b.pos[1]);
+        self.angle.set(l, b.angle);
+        self.rot[0].set(l, b.rot[0]);
+        self.rot[1].set(l, b.rot[1]);
     }
 
     /// Stores `b`'s velocity in lane `l`.
     #[inline]
     pub fn set_vel(&mut self, l: usize, b: &Body) {
-        self.vel[0].0[l] = b.vel[0];
-        self.vel[1].0[l] = b.vel[1];
-        self.omega.0[l] = b.omega;
+        self.vel[0].set(l, b.vel[0]);
+        self.vel[1].set(l, b.vel[1]);
+        self.omega.set(l, b.omega);
     }
 
     /// Lane `l` set to `b`'s pose and velocity.
@@ -169,16 +169,17 @@ impl BodyLanes {
 
     /// [`Body::rotate_small`] in the lanes of `m`.
     #[inline(always)]
-    pub fn rotate_small(&mut self, d: F64s, m: Mask) {
-        let m = and(m, d.ne_zero());
+    pub fn rotate_small(&mut self, d: V, m: V::Mask) {
+        let m = V::and(m, d.ne_zero());
+        let one = V::splat(1.0);
         let d2 = d * d;
-        let s = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-        let c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
+        let s = d * (one - d2 / 6.0 * (one - d2 / 20.0 * (one - d2 / 42.0)));
+        let c = one - d2 / 2.0 * (one - d2 / 12.0 * (one - d2 / 30.0));
         let r = self.rot;
-        self.angle = F64s::select(m, self.angle + d, self.angle);
+        self.angle = V::select(m, self.angle + d, self.angle);
         self.rot = [
-            F64s::select(m, r[0] * c - r[1] * s, r[0]),
-            F64s::select(m, r[1] * c + r[0] * s, r[1]),
+            V::select(m, r[0] * c - r[1] * s, r[0]),
+            V::select(m, r[1] * c + r[0] * s, r[1]),
         ];
     }
 }

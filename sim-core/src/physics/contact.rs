@@ -7,6 +7,7 @@
 //! maximum correction and an accumulated non-negative position impulse.
 
 use super::body::{cross, vi, Body, Vels};
+use super::lanes::Lanes;
 
 /// One point of a contact manifold.
 #[derive(Clone, Copy, Debug, Default)]
@@ -131,18 +132,18 @@ impl ContactConstraint {
     /// One velocity iteration in lane `lane` of `vels`: friction of every point, then the normal
     /// impulses.
     #[inline(always)]
-    pub fn solve(&mut self, vels: &mut Vels, lane: usize) {
+    pub fn solve<V: Lanes>(&mut self, vels: &mut Vels<V>, lane: usize) {
         let n = self.normal;
         let t = [n[1], -n[0]];
         let [ima, iia, imb, iib] = self.inv;
         let (ia, ib) = (vi(self.a), vi(self.b));
         let (mut va, mut wa) = (
-            [vels[ia][0].0[lane], vels[ia][1].0[lane]],
-            vels[ia][2].0[lane],
+            [vels[ia][0].get(lane), vels[ia][1].get(lane)],
+            vels[ia][2].get(lane),
         );
         let (mut vb, mut wb) = (
-            [vels[ib][0].0[lane], vels[ib][1].0[lane]],
-            vels[ib][2].0[lane],
+            [vels[ib][0].get(lane), vels[ib][1].get(lane)],
+            vels[ib][2].get(lane),
         );
         macro_rules! push {
             ($l:expr, $d:expr, $ca:expr, $cb:expr) => {{
@@ -206,12 +207,12 @@ impl ContactConstraint {
                 p2.jn = x[1];
             }
         }
-        vels[ia][0].0[lane] = va[0];
-        vels[ia][1].0[lane] = va[1];
-        vels[ia][2].0[lane] = wa;
-        vels[ib][0].0[lane] = vb[0];
-        vels[ib][1].0[lane] = vb[1];
-        vels[ib][2].0[lane] = wb;
+        vels[ia][0].set(lane, va[0]);
+        vels[ia][1].set(lane, va[1]);
+        vels[ia][2].set(lane, wa);
+        vels[ib][0].set(lane, vb[0]);
+        vels[ib][1].set(lane, vb[1]);
+        vels[ib][2].set(lane, wb);
     }
 
     /// One position iteration (dyn4j `SequentialImpulses.solvePositionContraints`): the separation

@@ -6,35 +6,35 @@
 //! lane, the state (rest length, impulses, per-step set-up) is one value per lane.
 
 use super::body::{cross_lanes, rot_lanes, vi, Body, BodyLanes, Vels};
-use super::lanes::{and, any, F64s, Mask};
+use super::lanes::Lanes;
 
 /// Applies impulse `j` (world) at offsets `ra` (on `a`, +) and `rb` (on `b`, −), in the lanes of
 /// `m` (all lanes when `m` is `None`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn apply_pair(
+pub(crate) fn apply_pair<V: Lanes>(
     props: &[Body],
-    state: &mut [BodyLanes],
+    state: &mut [BodyLanes<V>],
     a: usize,
     b: usize,
-    ra: [F64s; 2],
-    rb: [F64s; 2],
-    j: [F64s; 2],
-    m: Option<Mask>,
+    ra: [V; 2],
+    rb: [V; 2],
+    j: [V; 2],
+    m: Option<V::Mask>,
 ) {
-    let pick = |new: F64s, old: F64s| match m {
+    let pick = |new: V, old: V| match m {
         None => new,
-        Some(m) => F64s::select(m, new, old),
+        Some(m) => V::select(m, new, old),
     };
     let (pa, pb) = (&props[a], &props[b]);
     let sa = &mut state[a];
-    sa.vel[0] = pick(sa.vel[0] + pa.inv_mass * j[0], sa.vel[0]);
-    sa.vel[1] = pick(sa.vel[1] + pa.inv_mass * j[1], sa.vel[1]);
-    sa.omega = pick(sa.omega + pa.inv_inertia * cross_lanes(ra, j), sa.omega);
+    sa.vel[0] = pick(sa.vel[0] + j[0] * pa.inv_mass, sa.vel[0]);
+    sa.vel[1] = pick(sa.vel[1] + j[1] * pa.inv_mass, sa.vel[1]);
+    sa.omega = pick(sa.omega + cross_lanes(ra, j) * pa.inv_inertia, sa.omega);
     let sb = &mut state[b];
-    sb.vel[0] = pick(sb.vel[0] - pb.inv_mass * j[0], sb.vel[0]);
-    sb.vel[1] = pick(sb.vel[1] - pb.inv_mass * j[1], sb.vel[1]);
-    sb.omega = pick(sb.omega - pb.inv_inertia * cross_lanes(rb, j), sb.omega);
+    sb.vel[0] = pick(sb.vel[0] - j[0] * pb.inv_mass, sb.vel[0]);
+    sb.vel[1] = pick(sb.vel[1] - j[1] * pb.inv_mass, sb.vel[1]);
+    sb.omega = pick(sb.omega - cross_lanes(rb, j) * pb.inv_inertia, sb.omega);
 }
 
 /// A soft distance spring between two corner-square anchors.
@@ -47,7 +47,7 @@ pub(crate) fn apply_pair(
 /// the actual bodies: the same spring law, solved on the merged bodies. Algebraically
 /// bias = (length − rest)·β with β = ω/(2ζ + dt·ω), γ = G/m_eff,sq with G = 1/(dt·ω·(2ζ + dt·ω)).
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Spring {
+pub struct Spring<V> {
     /// Body of the first anchor.
     pub a: usize,
     /// Body of the second anchor.
@@ -67,21 +67,21 @@ pub struct Spring {
     /// Length at full expansion (u = −1), m.
     pub max_len: f64,
     /// Current rest length per lane, m (from the voxel's control, applied at the start of a step).
-    pub rest: F64s,
+    pub rest: V,
     /// Accumulated impulse per lane, N·s (warm-started).
-    pub impulse: F64s,
-    n: [F64s; 2],
-    cra: F64s,
-    crb: F64s,
-    neg_mass: F64s, // −m'
-    gamma: F64s,
-    bias: F64s,
+    pub impulse: V,
+    n: [V; 2],
+    cra: V,
+    crb: V,
+    neg_mass: V, // −m'
+    gamma: V,
+    bias: V,
     // 1/m_a, 1/I_a, 1/m_b, 1/I_b: the velocity change per unit impulse, (n/m, (r×n)/I), is formed
     // in the solve (six products there cost less than six more lane vectors per spring in cache)
     inv: [f64; 4],
 }
 
-impl Spring {
+impl<V: Lanes> Spring<V> {
     /// A spring at its nominal rest length.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
@@ -92,7 +92,7 @@ impl Spring {
         sa: [f64; 2],
         sb: [f64; 2],
         triple: [f64; 3],
-    ) -> Spring {
+    ) -> Spring<V> {
         Spring {
             a,
             b,
@@ -103,7 +103,7 @@ impl Spring {
             min_len: triple[0],
             rest0: triple[1],
             max_len: triple[2],
-            rest: F64s::splat(triple[1]),
+            rest: V::splat(triple[1]),
             ..Default::default()
         }
     }
@@ -112,13 +112,13 @@ impl Spring {
     /// `ControllableVoxel.applyForce`): u ≥ 0 contracts towards `min_len`, u < 0 expands towards
     /// `max_len`.
     #[inline(always)]
-    pub fn actuate(&mut self, u: F64s) {
-        let contract = self.rest0 - (self.rest0 - self.min_len) * u;
-        let expand = self.rest0 + (self.max_len - self.rest0) * (-u);
+    pub fn actuate(&mut self, u: V) {
+        let contract = V::splat(self.rest0) - u * (self.rest0 - self.min_len);
+        let expand = (-u) * (self.max_len - self.rest0) + self.rest0;
         let mut r = expand;
-        for i in 0..super::lanes::LANES {
-            if u.0[i] >= 0.0 {
-                r.0[i] = contract.0[i];
+        for i in 0..V::N {
+            if u.get(i) >= 0.0 {
+                r.set(i, contract.get(i));
             }
         }
         self.rest = r;
@@ -131,7 +131,7 @@ impl Spring {
     pub fn init(
         &mut self,
         props: &[Body],
-        state: &mut [BodyLanes],
+        state: &mut [BodyLanes<V>],
         inv_m_sq: f64,
         inv_i_sq: f64,
         g: f64,
@@ -147,21 +147,23 @@ impl Spring {
             ba.pos[1] + ra[1] - bb.pos[1] - rb[1],
         ];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let far = len.gt(F64s::splat(1e-9));
+        let far = len.gt(V::splat(1e-9));
         let n = [
-            F64s::select(far, d[0] / len, F64s::ZERO),
-            F64s::select(far, d[1] / len, F64s::ZERO),
+            V::select(far, d[0] / len, V::splat(0.0)),
+            V::select(far, d[1] / len, V::splat(0.0)),
         ];
         let cra = cross_lanes(ra, n);
         let crb = cross_lanes(rb, n);
+        // ((1/m_a + 1/m_b) + cra²/I_a) + crb²/I_b, in the scalar engine's order (the lanes on the left
+        // of each product and sum, which commute exactly)
         let inv_act =
-            pa.inv_mass + pb.inv_mass + pa.inv_inertia * cra * cra + pb.inv_inertia * crb * crb;
+            cra * pa.inv_inertia * cra + (pa.inv_mass + pb.inv_mass) + crb * pb.inv_inertia * crb;
         let csa = cross_lanes(rot_lanes(ba.rot, self.sa), n);
         let csb = cross_lanes(rot_lanes(bb.rot, self.sb), n);
-        let inv_ref = 2.0 * inv_m_sq + inv_i_sq * (csa * csa + csb * csb);
-        self.gamma = g * inv_ref;
+        let inv_ref = (csa * csa + csb * csb) * inv_i_sq + 2.0 * inv_m_sq;
+        self.gamma = inv_ref * g;
         self.bias = (len - self.rest) * beta;
-        self.neg_mass = -(1.0 / (inv_act + self.gamma));
+        self.neg_mass = -(V::splat(1.0) / (inv_act + self.gamma));
         self.n = n;
         self.cra = cra;
         self.crb = crb;
@@ -170,13 +172,13 @@ impl Spring {
             let j = [n[0] * self.impulse, n[1] * self.impulse];
             apply_pair(props, state, self.a, self.b, ra, rb, j, None);
         } else {
-            self.impulse = F64s::ZERO;
+            self.impulse = V::splat(0.0);
         }
     }
 
     /// One velocity iteration: J·v = n·(v_a − v_b) + ω_a·(r_a × n) − ω_b·(r_b × n).
     #[inline(always)]
-    pub fn solve(&mut self, vels: &mut Vels) {
+    pub fn solve(&mut self, vels: &mut Vels<V>) {
         let n = self.n;
         let (ia, ib) = (vi(self.a), vi(self.b));
         let [vax, vay, wa] = vels[ia];
@@ -186,21 +188,21 @@ impl Spring {
         self.impulse += l;
         let [ima, iia, imb, iib] = self.inv;
         vels[ia] = [
-            vax + ima * n[0] * l,
-            vay + ima * n[1] * l,
-            wa + iia * self.cra * l,
+            vax + n[0] * ima * l,
+            vay + n[1] * ima * l,
+            wa + self.cra * iia * l,
         ];
         vels[ib] = [
-            vbx - imb * n[0] * l,
-            vby - imb * n[1] * l,
-            wb - iib * self.crb * l,
+            vbx - n[0] * imb * l,
+            vby - n[1] * imb * l,
+            wb - self.crb * iib * l,
         ];
     }
 
     /// Lane `l` back to its nominal rest length with no impulse (a retired lane).
     pub fn reset_lane(&mut self, l: usize) {
-        self.rest.0[l] = self.rest0;
-        self.impulse.0[l] = 0.0;
+        self.rest.set(l, self.rest0);
+        self.impulse.set(l, 0.0);
     }
 }
 
@@ -208,7 +210,7 @@ impl Spring {
 /// only, 2D-VSR-Sim `LIMIT_CONTRACTION_FLAG`). Active only while the limit is violated; its
 /// accumulated impulse can only push the anchors apart.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Rope {
+pub struct Rope<V: Lanes> {
     /// First body.
     pub a: usize,
     /// Second body.
@@ -220,26 +222,27 @@ pub struct Rope {
     /// Lower limit, m.
     pub min_len: f64,
     /// Accumulated impulse per lane (≥ 0).
-    pub impulse: F64s,
-    active: Mask,
-    n: [F64s; 2],
-    ra: [F64s; 2],
-    rb: [F64s; 2],
-    mass: F64s,
+    pub impulse: V,
+    /// Lanes where the limit is violated this step (bit l for lane l).
+    active: u32,
+    n: [V; 2],
+    ra: [V; 2],
+    rb: [V; 2],
+    mass: V,
 }
 
 /// The rope's geometry in every lane: normal, anchors, length and effective mass.
-struct RopeGeometry {
-    n: [F64s; 2],
-    ra: [F64s; 2],
-    rb: [F64s; 2],
-    len: F64s,
-    mass: F64s,
+struct RopeGeometry<V> {
+    n: [V; 2],
+    ra: [V; 2],
+    rb: [V; 2],
+    len: V,
+    mass: V,
 }
 
-impl Rope {
+impl<V: Lanes> Rope<V> {
     /// A rope between two anchors.
-    pub fn new(a: usize, b: usize, la: [f64; 2], lb: [f64; 2], min_len: f64) -> Rope {
+    pub fn new(a: usize, b: usize, la: [f64; 2], lb: [f64; 2], min_len: f64) -> Rope<V> {
         Rope {
             a,
             b,
@@ -252,12 +255,12 @@ impl Rope {
 
     /// Whether the limit is violated in lane `l` this step.
     pub fn is_active(&self, l: usize) -> bool {
-        self.active[l]
+        self.active >> l & 1 != 0
     }
 
     /// Anchor offsets, separation vector and length in every lane.
     #[inline(always)]
-    fn span(&self, state: &[BodyLanes]) -> ([F64s; 2], [F64s; 2], [F64s; 2], F64s) {
+    fn span(&self, state: &[BodyLanes<V>]) -> ([V; 2], [V; 2], [V; 2], V) {
         let (ba, bb) = (&state[self.a], &state[self.b]);
         let ra = rot_lanes(ba.rot, self.la);
         let rb = rot_lanes(bb.rot, self.lb);
@@ -270,7 +273,7 @@ impl Rope {
     }
 
     #[inline(always)]
-    fn geometry(&self, props: &[Body], state: &[BodyLanes]) -> RopeGeometry {
+    fn geometry(&self, props: &[Body], state: &[BodyLanes<V>]) -> RopeGeometry<V> {
         let (ra, rb, d, len) = self.span(state);
         self.geometry_of(props, ra, rb, d, len)
     }
@@ -280,22 +283,22 @@ impl Rope {
     fn geometry_of(
         &self,
         props: &[Body],
-        ra: [F64s; 2],
-        rb: [F64s; 2],
-        d: [F64s; 2],
-        len: F64s,
-    ) -> RopeGeometry {
+        ra: [V; 2],
+        rb: [V; 2],
+        d: [V; 2],
+        len: V,
+    ) -> RopeGeometry<V> {
         let (pa, pb) = (&props[self.a], &props[self.b]);
-        let far = len.gt(F64s::splat(1e-9));
+        let far = len.gt(V::splat(1e-9));
         let n = [
-            F64s::select(far, d[0] / len, F64s::splat(1.0)),
-            F64s::select(far, d[1] / len, F64s::ZERO),
+            V::select(far, d[0] / len, V::splat(1.0)),
+            V::select(far, d[1] / len, V::splat(0.0)),
         ];
         let cra = cross_lanes(ra, n);
         let crb = cross_lanes(rb, n);
         let inv =
-            pa.inv_mass + pb.inv_mass + pa.inv_inertia * cra * cra + pb.inv_inertia * crb * crb;
-        let mass = F64s::select(inv.gt(F64s::ZERO), 1.0 / inv, F64s::ZERO);
+            cra * pa.inv_inertia * cra + (pa.inv_mass + pb.inv_mass) + crb * pb.inv_inertia * crb;
+        let mass = V::select(inv.gt(V::splat(0.0)), V::splat(1.0) / inv, V::splat(0.0));
         RopeGeometry {
             n,
             ra,
@@ -305,16 +308,17 @@ impl Rope {
         }
     }
 
-    /// Per-step set-up and warm start, in the lanes of `live`.
+    /// Per-step set-up and warm start, in the lanes of `live` (bit l for lane l).
     #[inline(always)]
-    pub fn init(&mut self, props: &[Body], state: &mut [BodyLanes], warm: bool, live: Mask) {
+    pub fn init(&mut self, props: &[Body], state: &mut [BodyLanes<V>], warm: bool, live: u32) {
         let (ra, rb, d, len) = self.span(state);
-        self.active = and(len.lt(F64s::splat(self.min_len)), live);
+        let active = V::and(len.lt(V::splat(self.min_len)), V::from_bits(live));
+        self.active = V::bits(active);
         if !warm {
-            self.impulse = F64s::ZERO;
+            self.impulse = V::splat(0.0);
         }
-        self.impulse = F64s::select(self.active, self.impulse, F64s::ZERO);
-        if !any(self.active) {
+        self.impulse = V::select(active, self.impulse, V::splat(0.0));
+        if self.active == 0 {
             return;
         }
         let g = self.geometry_of(props, ra, rb, d, len);
@@ -324,26 +328,17 @@ impl Rope {
         self.mass = g.mass;
         if warm {
             let j = [g.n[0] * self.impulse, g.n[1] * self.impulse];
-            apply_pair(
-                props,
-                state,
-                self.a,
-                self.b,
-                g.ra,
-                g.rb,
-                j,
-                Some(self.active),
-            );
+            apply_pair(props, state, self.a, self.b, g.ra, g.rb, j, Some(active));
         }
     }
 
     /// One velocity iteration, in the lanes where the rope is active.
     #[inline(always)]
-    pub fn solve(&mut self, props: &[Body], vels: &mut Vels) {
-        if !any(self.active) {
+    pub fn solve(&mut self, props: &[Body], vels: &mut Vels<V>) {
+        if self.active == 0 {
             return;
         }
-        let m = self.active;
+        let m = V::from_bits(self.active);
         let (ia, ib) = (vi(self.a), vi(self.b));
         let (ra, rb) = (self.ra, self.rb);
         let [vax, vay, wa] = vels[ia];
@@ -356,20 +351,20 @@ impl Rope {
         let l = -self.mass * jv;
         let old = self.impulse;
         let imp = (old + l).max0();
-        self.impulse = F64s::select(m, imp, old);
+        self.impulse = V::select(m, imp, old);
         let l = imp - old;
         let j = [self.n[0] * l, self.n[1] * l];
         let (pa, pb) = (&props[self.a], &props[self.b]);
         let (ima, iia, imb, iib) = (pa.inv_mass, pa.inv_inertia, pb.inv_mass, pb.inv_inertia);
         vels[ia] = [
-            F64s::select(m, vax + ima * j[0], vax),
-            F64s::select(m, vay + ima * j[1], vay),
-            F64s::select(m, wa + iia * cross_lanes(ra, j), wa),
+            V::select(m, vax + j[0] * ima, vax),
+            V::select(m, vay + j[1] * ima, vay),
+            V::select(m, wa + cross_lanes(ra, j) * iia, wa),
         ];
         vels[ib] = [
-            F64s::select(m, vbx - imb * j[0], vbx),
-            F64s::select(m, vby - imb * j[1], vby),
-            F64s::select(m, wb - iib * cross_lanes(rb, j), wb),
+            V::select(m, vbx - j[0] * imb, vbx),
+            V::select(m, vby - j[1] * imb, vby),
+            V::select(m, wb - cross_lanes(rb, j) * iib, wb),
         ];
     }
 
@@ -380,15 +375,16 @@ impl Rope {
     pub fn solve_position(
         &mut self,
         props: &[Body],
-        state: &mut [BodyLanes],
+        state: &mut [BodyLanes<V>],
         max_corr: f64,
         tol: f64,
-        m: Mask,
-    ) -> Mask {
-        let m = and(m, self.active);
-        if !any(m) {
-            return [true; super::lanes::LANES];
+        lanes: u32,
+    ) -> u32 {
+        let bits = lanes & self.active;
+        if bits == 0 {
+            return u32::MAX;
         }
+        let m = V::from_bits(bits);
         let g = self.geometry(props, state);
         let c = (g.len - self.min_len).map(|x| x.clamp(-max_corr, 0.0));
         let imp = -g.mass * c;
@@ -396,29 +392,25 @@ impl Rope {
         let (pa, pb) = (&props[self.a], &props[self.b]);
         {
             let ba = &mut state[self.a];
-            ba.pos[0] = F64s::select(m, ba.pos[0] + pa.inv_mass * j[0], ba.pos[0]);
-            ba.pos[1] = F64s::select(m, ba.pos[1] + pa.inv_mass * j[1], ba.pos[1]);
-            let d = pa.inv_inertia * cross_lanes(g.ra, j);
+            ba.pos[0] = V::select(m, ba.pos[0] + j[0] * pa.inv_mass, ba.pos[0]);
+            ba.pos[1] = V::select(m, ba.pos[1] + j[1] * pa.inv_mass, ba.pos[1]);
+            let d = cross_lanes(g.ra, j) * pa.inv_inertia;
             ba.rotate_small(d, m);
         }
         {
             let bb = &mut state[self.b];
-            bb.pos[0] = F64s::select(m, bb.pos[0] - pb.inv_mass * j[0], bb.pos[0]);
-            bb.pos[1] = F64s::select(m, bb.pos[1] - pb.inv_mass * j[1], bb.pos[1]);
-            let d = -pb.inv_inertia * cross_lanes(g.rb, j);
+            bb.pos[0] = V::select(m, bb.pos[0] - j[0] * pb.inv_mass, bb.pos[0]);
+            bb.pos[1] = V::select(m, bb.pos[1] - j[1] * pb.inv_mass, bb.pos[1]);
+            let d = cross_lanes(g.rb, j) * (-pb.inv_inertia);
             bb.rotate_small(d, m);
         }
-        let ok = (-c).map(|x| if x <= tol { 1.0 } else { 0.0 });
-        let mut r = [true; super::lanes::LANES];
-        for (i, r) in r.iter_mut().enumerate() {
-            *r = !m[i] || ok.0[i] != 0.0;
-        }
-        r
+        // within tolerance: −c ≤ tol ⟺ −c − tol ≤ 0 (c is clamped, so finite or NaN)
+        !bits | (-c - tol).le_zero_bits()
     }
 
     /// Lane `l` with no impulse and inactive (a retired lane).
     pub fn reset_lane(&mut self, l: usize) {
-        self.impulse.0[l] = 0.0;
-        self.active[l] = false;
+        self.impulse.set(l, 0.0);
+        self.active &= !(1 << l);
     }
 }

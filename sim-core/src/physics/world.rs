@@ -36,7 +36,7 @@ use super::body::{Body, BodyLanes, Corner, Square, Vels};
 use super::collide::{collide, Poly4};
 use super::contact::{ContactConstraint, ContactPoint};
 use super::joint::{Rope, Spring};
-use super::lanes::{bits, set_lanes, F64s, Mask, LANES};
+use super::lanes::{set_lanes, Lanes, LANES};
 
 /// Voxel corner squares: 0 = NW, 1 = NE, 2 = SE, 3 = SW (2D-VSR-Sim `Voxel` body order).
 pub const NW: usize = 0;
@@ -60,7 +60,7 @@ struct VoxelPairs {
 /// Bits of the lanes where boxes `a` and `b` (min x, min y, max x, max y) overlap or touch: apart
 /// iff one ends before the other begins, and a > b ⟺ a − b > 0 for finite values.
 #[inline(always)]
-fn overlap_bits(a: &[F64s; 4], b: &[F64s; 4]) -> u32 {
+fn overlap_bits<V: Lanes>(a: &[V; 4], b: &[V; 4]) -> u32 {
     (a[0] - b[2])
         .max_finite(b[0] - a[2])
         .max_finite(a[1] - b[3])
@@ -70,18 +70,18 @@ fn overlap_bits(a: &[F64s; 4], b: &[F64s; 4]) -> u32 {
 
 /// A square's centre, rotation and bounding box in every lane (collision detection).
 #[derive(Clone, Copy, Debug, Default)]
-struct SquareGeom {
-    c: [F64s; 2],
-    r: [F64s; 2],
-    aabb: [F64s; 4], // min x, min y, max x, max y
+struct SquareGeom<V> {
+    c: [V; 2],
+    r: [V; 2],
+    aabb: [V; 4], // min x, min y, max x, max y
 }
 
-impl SquareGeom {
+impl<V: Lanes> SquareGeom<V> {
     /// Lane `l`'s polygon, for half-side `h`.
     #[inline]
     fn poly(&self, l: usize, h: f64) -> Poly4 {
-        let c = [self.c[0].0[l], self.c[1].0[l]];
-        let r = [self.r[0].0[l], self.r[1].0[l]];
+        let c = [self.c[0].get(l), self.c[1].get(l)];
+        let r = [self.r[0].get(l), self.r[1].get(l)];
         let ux = [r[0] * h, r[1] * h];
         let uy = [-r[1] * h, r[0] * h];
         Poly4 {
@@ -97,7 +97,7 @@ impl SquareGeom {
 
     #[inline]
     fn aabb(&self, l: usize) -> [f64; 4] {
-        self.aabb.map(|a| a.0[l])
+        self.aabb.map(|a| a.get(l))
     }
 }
 
@@ -128,36 +128,36 @@ impl Isa {
 
 /// Up to [`LANES`] copies of the simulated robot on their ground, stepped in lock-step.
 #[derive(Clone, Debug)]
-pub struct World {
+pub struct World<V: Lanes> {
     /// Rigid bodies at their initial pose, with the mass properties every lane shares; the last one
     /// is the static ground.
     pub bodies: Vec<Body>,
-    state: Vec<BodyLanes>,
+    state: Vec<BodyLanes<V>>,
     /// (θ, cos θ, sin θ) of each body right after the last exact rotation: a lane whose pose still
     /// matches needs no new sin_cos at the start of the step.
-    exact: Vec<[F64s; 3]>,
+    exact: Vec<[V; 3]>,
     /// Corner squares, 4 per voxel in voxel order (NW, NE, SE, SW).
     pub squares: Vec<Square>,
     /// Springs, 18 per voxel, in Gauss–Seidel sweep order: kind-major (spring k of voxel v before
     /// spring k of voxel v + 1, before spring k + 1 of voxel 0), then list-scheduled
     /// ([`schedule`]) so that springs sharing a body sit far apart and their dependency chains
     /// overlap in the CPU, without changing the order of any two springs that share a body.
-    pub springs: Vec<Spring>,
+    pub springs: Vec<Spring<V>>,
     /// The voxel of each spring (for actuation).
     spring_voxel: Vec<usize>,
     /// Control u of each voxel in every lane, applied to the springs at the start of the step.
-    controls: Vec<F64s>,
+    controls: Vec<V>,
     /// Ropes, 4 per voxel (empty when the preset disables them).
-    pub ropes: Vec<Rope>,
-    vels: Box<Vels>,
+    pub ropes: Vec<Rope<V>>,
+    vels: Box<Vels<V>>,
     /// Contact manifolds of the current step per lane, in increasing key order.
     contacts: Vec<Vec<ContactConstraint>>,
     prev: Vec<Vec<(u64, f64, f64)>>,
     /// Collidable square pairs (different voxels — a voxel's squares are all jointed — and
     /// different bodies — welded squares are one body), grouped by voxel pair.
     pairs: Vec<VoxelPairs>,
-    voxel_boxes: Vec<[F64s; 4]>,
-    geom: Vec<SquareGeom>,
+    voxel_boxes: Vec<[V; 4]>,
+    geom: Vec<SquareGeom<V>>,
     /// Lane-scalar copies of the bodies for the per-lane contact work; only the bodies a lane's
     /// contacts touch are copied in and out (the ground's entry never changes).
     scratch: Vec<Body>,
@@ -167,7 +167,8 @@ pub struct World {
     ground: usize,
     half: f64,
     lanes: usize,
-    live: Mask,
+    /// Live lanes (bit l for lane l).
+    live: u32,
     errors: Vec<Option<SimError>>,
     isa: Isa,
     // constants
@@ -307,27 +308,30 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
     i
 }
 
-impl World {
+impl World<f64> {
     /// Builds the robot of `shape` with the preset's constants and places it on `terrain`: its
     /// bounding-box centre at x = 0 and its lowest point `start_clearance_m` above the highest
     /// terrain point under its footprint (SIM-MODEL.md).
     ///
-    /// One robot, in lane 0 ([`World::with_lanes`] for more).
-    pub fn new(preset: &Preset, shape: &Shape, terrain: &Terrain) -> Result<World, SimError> {
+    /// One robot, scalar ([`World::with_lanes`] for a pack).
+    pub fn new(preset: &Preset, shape: &Shape, terrain: &Terrain) -> Result<World<f64>, SimError> {
         World::with_lanes(preset, shape, terrain, 1)
     }
+}
 
-    /// [`World::new`] with `lanes` identical robots (1 ≤ lanes ≤ [`LANES`]) in lanes 0..lanes, each
+impl<V: Lanes> World<V> {
+    /// [`World::new`] with `lanes` identical robots (1 ≤ lanes ≤ `V::N`) in lanes 0..lanes, each
     /// actuated on its own ([`World::actuate_voxel`]); the other lanes are idle.
     pub fn with_lanes(
         preset: &Preset,
         shape: &Shape,
         terrain: &Terrain,
         lanes: usize,
-    ) -> Result<World, SimError> {
-        if lanes == 0 || lanes > LANES {
+    ) -> Result<World<V>, SimError> {
+        if lanes == 0 || lanes > V::N {
             return Err(SimError::InvalidConfig(format!(
-                "{lanes} lanes: a world steps 1 to {LANES} robots"
+                "{lanes} lanes: this world steps 1 to {} robots",
+                V::N
             )));
         }
         preset.validate().map_err(SimError::InvalidPreset)?;
@@ -509,7 +513,7 @@ impl World {
             .into_iter()
             .map(|k| kind_major[k])
             .collect();
-        let springs: Vec<Spring> = order.iter().map(|&i| springs_vm[i]).collect();
+        let springs: Vec<Spring<V>> = order.iter().map(|&i| springs_vm[i]).collect();
         let spring_voxel: Vec<usize> = order.iter().map(|&i| i / SPRINGS_PER_VOXEL).collect();
         // collidable square pairs: different voxels (squares of one voxel are all jointed) and
         // different bodies (welded squares are one rigid body)
@@ -533,31 +537,30 @@ impl World {
         let omega = std::f64::consts::TAU * preset.spring_frequency_hz;
         let zeta = preset.spring_damping_ratio;
         let dt = preset.dt_s;
-        let mut live = [false; LANES];
-        live[..lanes].fill(true);
+        let live = (1u32 << lanes) - 1;
         let mut w = World {
             state: bodies.iter().map(BodyLanes::splat).collect(),
-            exact: vec![[F64s::splat(f64::NAN); 3]; bodies.len()],
+            exact: vec![[V::splat(f64::NAN); 3]; bodies.len()],
             scratch: bodies.clone(),
-            touched: (0..LANES).map(|_| Vec::with_capacity(16)).collect(),
+            touched: (0..V::N).map(|_| Vec::with_capacity(16)).collect(),
             bodies,
             squares,
             springs,
             spring_voxel,
-            controls: vec![F64s::ZERO; nv],
+            controls: vec![V::splat(0.0); nv],
             ropes,
-            vels: Box::new([[F64s::ZERO; 3]; 256]),
-            contacts: (0..LANES).map(|_| Vec::with_capacity(64)).collect(),
-            prev: (0..LANES).map(|_| Vec::with_capacity(128)).collect(),
+            vels: Box::new([[V::splat(0.0); 3]; 256]),
+            contacts: (0..V::N).map(|_| Vec::with_capacity(64)).collect(),
+            prev: (0..V::N).map(|_| Vec::with_capacity(128)).collect(),
             pairs,
-            voxel_boxes: vec![[F64s::ZERO; 4]; nv],
+            voxel_boxes: vec![[V::splat(0.0); 4]; nv],
             geom: vec![SquareGeom::default(); 4 * nv],
             terrain: terrain.clone(),
             ground,
             half: h,
             lanes,
             live,
-            errors: vec![None; LANES],
+            errors: vec![None; V::N],
             isa: Isa::detect(),
             dt,
             gravity: preset.gravity_mps2,
@@ -585,7 +588,7 @@ impl World {
             last_max_depth: [0.0; LANES],
             step_index: 0,
         };
-        for l in lanes..LANES {
+        for l in lanes..V::N {
             w.retire(l);
         }
         Ok(w)
@@ -620,7 +623,7 @@ impl World {
     ///
     /// # Panics
     /// If `l` is not a loaded lane.
-    pub fn robot(&self, l: usize) -> RobotView<'_> {
+    pub fn robot(&self, l: usize) -> RobotView<'_, V> {
         assert!(l < self.lanes, "lane {l} of {}", self.lanes);
         RobotView {
             world: self,
@@ -632,13 +635,13 @@ impl World {
     /// next step.
     #[inline]
     pub fn actuate_voxel(&mut self, l: usize, v: usize, u: f64) {
-        self.controls[v].0[l] = u;
+        self.controls[v].set(l, u);
     }
 
     /// Stops lane `l`: back to the initial state with no impulses, skipped by the per-lane work
     /// (so a blown-up lane holds no NaN or denormal values that could slow its neighbours).
     fn retire(&mut self, l: usize) {
-        self.live[l] = false;
+        self.live &= !(1 << l);
         for (s, b) in self.state.iter_mut().zip(&self.bodies) {
             s.reset_lane(l, b);
         }
@@ -646,7 +649,7 @@ impl World {
             s.reset_lane(l);
         }
         for u in &mut self.controls {
-            u.0[l] = 0.0;
+            u.set(l, 0.0);
         }
         for r in &mut self.ropes {
             r.reset_lane(l);
@@ -703,7 +706,7 @@ impl World {
             let r = b.rot;
             let o = super::body::rot_lanes(r, sq.offset);
             let c = [b.pos[0] + o[0], b.pos[1] + o[1]];
-            let e = h * (r[0].abs() + r[1].abs());
+            let e = (r[0].abs() + r[1].abs()) * h;
             *g = SquareGeom {
                 c,
                 r,
@@ -718,8 +721,8 @@ impl World {
     #[inline(always)]
     fn detect(&mut self) {
         self.update_geometry();
-        let live_bits = bits(self.live);
-        for l in 0..LANES {
+        let live_bits = self.live;
+        for l in 0..V::N {
             self.contacts[l].clear();
         }
         let mut deepest = [0.0f64; LANES];
@@ -773,13 +776,13 @@ impl World {
         }
         // square–ground: per lane, the highest terrain under the robot; a square above it in every
         // lane is skipped
-        let mut top = F64s::splat(f64::NEG_INFINITY);
+        let mut top = V::splat(f64::NEG_INFINITY);
         for l in set_lanes(live_bits) {
             let mut x = [f64::INFINITY, f64::NEG_INFINITY];
             for vb in &self.voxel_boxes {
-                x = [x[0].min(vb[0].0[l]), x[1].max(vb[2].0[l])];
+                x = [x[0].min(vb[0].get(l)), x[1].max(vb[2].get(l))];
             }
-            top.0[l] = self.terrain.top_in(x[0], x[1]);
+            top.set(l, self.terrain.top_in(x[0], x[1]));
         }
         let quads = self.terrain.quads();
         for i in 0..self.squares.len() {
@@ -877,20 +880,20 @@ impl World {
         for (s, &v) in self.springs.iter_mut().zip(&self.spring_voxel) {
             s.actuate(self.controls[v]);
         }
-        let lanes = || (0..LANES).filter(move |&l| live[l]);
+        let lanes = move || set_lanes(live);
         // exact rotations from the angles where position correction updated them approximately
         for (s, e) in self.state[..self.ground].iter_mut().zip(&self.exact) {
             for l in lanes() {
                 let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
-                if same(s.angle.0[l], e[0].0[l])
-                    && same(s.rot[0].0[l], e[1].0[l])
-                    && same(s.rot[1].0[l], e[2].0[l])
+                if same(s.angle.get(l), e[0].get(l))
+                    && same(s.rot[0].get(l), e[1].get(l))
+                    && same(s.rot[1].get(l), e[2].get(l))
                 {
                     continue;
                 }
-                let (sn, cs) = s.angle.0[l].sin_cos();
-                s.rot[0].0[l] = cs;
-                s.rot[1].0[l] = sn;
+                let (sn, cs) = s.angle.get(l).sin_cos();
+                s.rot[0].set(l, cs);
+                s.rot[1].set(l, sn);
             }
         }
         self.detect();
@@ -910,10 +913,10 @@ impl World {
         let dt = self.dt;
         // integrate velocities and damp
         for s in &mut self.state[..self.ground] {
-            s.vel[1] += F64s::splat(self.gravity * dt);
-            s.vel[0] *= F64s::splat(self.lin_damp);
-            s.vel[1] *= F64s::splat(self.lin_damp);
-            s.omega *= F64s::splat(self.ang_damp);
+            s.vel[1] += V::splat(self.gravity * dt);
+            s.vel[0] *= V::splat(self.lin_damp);
+            s.vel[1] *= V::splat(self.lin_damp);
+            s.omega *= V::splat(self.ang_damp);
         }
         for l in lanes() {
             for &b in &self.touched[l] {
@@ -970,31 +973,32 @@ impl World {
         }
         // integrate positions (dyn4j caps translation and rotation per step)
         let max_t = self.max_translation;
-        let max_r = F64s::splat(self.max_rotation);
+        let max_r = V::splat(self.max_rotation);
         for (s, e) in state[..self.ground].iter_mut().zip(self.exact.iter_mut()) {
             let tx = s.vel[0] * dt;
             let ty = s.vel[1] * dt;
             let t2 = tx * tx + ty * ty;
-            let cap = t2.gt(F64s::splat(max_t * max_t));
-            let f = max_t / t2.sqrt();
-            s.vel[0] = F64s::select(cap, s.vel[0] * f, s.vel[0]);
-            s.vel[1] = F64s::select(cap, s.vel[1] * f, s.vel[1]);
+            let cap = t2.gt(V::splat(max_t * max_t));
+            let f = V::splat(max_t) / t2.sqrt();
+            s.vel[0] = V::select(cap, s.vel[0] * f, s.vel[0]);
+            s.vel[1] = V::select(cap, s.vel[1] * f, s.vel[1]);
             let r = (s.omega * dt).abs();
-            s.omega = F64s::select(r.gt(max_r), s.omega * (max_r / r), s.omega);
+            s.omega = V::select(r.gt(max_r), s.omega * (max_r / r), s.omega);
             s.pos[0] += s.vel[0] * dt;
             s.pos[1] += s.vel[1] * dt;
             s.angle += s.omega * dt;
             for l in lanes() {
-                let (sn, cs) = s.angle.0[l].sin_cos();
-                s.rot[0].0[l] = cs;
-                s.rot[1].0[l] = sn;
+                let (sn, cs) = s.angle.get(l).sin_cos();
+                s.rot[0].set(l, cs);
+                s.rot[1].set(l, sn);
             }
             *e = [s.angle, s.rot[0], s.rot[1]];
         }
-        let mut done = live.map(|x| !x);
+        // lanes still iterating (bit l for lane l)
+        let mut todo = live;
         for _ in 0..self.pos_iters {
             let mut min_sep = [0.0f64; LANES];
-            for l in lanes().filter(|&l| !done[l]) {
+            for l in set_lanes(todo) {
                 if self.contacts[l].is_empty() {
                     continue;
                 }
@@ -1013,26 +1017,22 @@ impl World {
                     self.state[b].set_pose(l, &scratch[b]);
                 }
             }
-            let mut ropes_ok = [true; LANES];
-            let todo = done.map(|x| !x);
+            let mut ropes_ok = u32::MAX;
             for r in &mut self.ropes {
-                let ok = r.solve_position(
+                ropes_ok &= r.solve_position(
                     &self.bodies,
                     &mut self.state,
                     self.max_corr,
                     self.slop,
                     todo,
                 );
-                for l in 0..LANES {
-                    ropes_ok[l] &= ok[l];
+            }
+            for l in set_lanes(todo) {
+                if min_sep[l] >= -3.0 * self.slop && ropes_ok >> l & 1 != 0 {
+                    todo &= !(1 << l);
                 }
             }
-            for l in 0..LANES {
-                if !done[l] && min_sep[l] >= -3.0 * self.slop && ropes_ok[l] {
-                    done[l] = true;
-                }
-            }
-            if done.iter().all(|&d| d) {
+            if todo == 0 {
                 break;
             }
         }
@@ -1091,12 +1091,12 @@ impl World {
 
 /// One robot of a [`World`]: the lane's bodies, contacts and derived quantities.
 #[derive(Clone, Copy, Debug)]
-pub struct RobotView<'a> {
-    world: &'a World,
+pub struct RobotView<'a, V: Lanes> {
+    world: &'a World<V>,
     lane: usize,
 }
 
-impl RobotView<'_> {
+impl<V: Lanes> RobotView<'_, V> {
     /// Its lane.
     pub fn lane(&self) -> usize {
         self.lane
@@ -1176,7 +1176,9 @@ impl RobotView<'_> {
 mod tests {
     use super::*;
 
-    fn pack() -> World {
+    use crate::physics::lanes::F64x8;
+
+    fn pack() -> World<F64x8> {
         let mut w = World::with_lanes(
             &Preset::vsr2d_v121(),
             &Shape::biped(),
@@ -1192,7 +1194,7 @@ mod tests {
         w
     }
 
-    fn state_bits(w: &World) -> Vec<u64> {
+    fn state_bits(w: &World<F64x8>) -> Vec<u64> {
         w.state
             .iter()
             .flat_map(|s| {
