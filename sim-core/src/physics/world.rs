@@ -68,6 +68,17 @@ fn overlap_bits<V: Lanes>(a: &[V; 4], b: &[V; 4]) -> u32 {
         .le_zero_bits()
 }
 
+/// Whether every vertex of `p` lies strictly above the top edge of `q`: the separating-axis test
+/// of that edge, computed exactly as [`collide`] computes it, so that `collide(p, q)` would find
+/// this axis separating and return no contact (a square over a slope, inside the slope's box).
+#[inline(always)]
+fn above_top_edge(p: &Poly4, q: &crate::terrain::Quad) -> bool {
+    let n = q.top_normal;
+    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+    let o = dot(n, [q.x1, q.y1]);
+    p.v.iter().all(|&w| dot(n, w) - o > 0.0)
+}
+
 /// A square's centre, rotation and bounding box in every lane (collision detection).
 #[derive(Clone, Copy, Debug, Default)]
 struct SquareGeom<V> {
@@ -791,16 +802,20 @@ impl<V: Lanes> World<V> {
             let a = self.squares[i].body;
             for l in set_lanes(low) {
                 let ab = gi.aabb(l);
+                let poly = gi.poly(l, h);
                 let (lo, hi) = self.terrain.quads_in(ab[0], ab[2]);
                 for (qi, q) in quads.iter().enumerate().take(hi).skip(lo) {
                     if q.x1 < ab[0] || q.x0 > ab[2] || ab[1] > q.y0.max(q.y1) {
+                        continue;
+                    }
+                    if above_top_edge(&poly, q) {
                         continue;
                     }
                     let qp = Poly4 {
                         v: q.vertices(),
                         n: [[-1.0, 0.0], [0.0, -1.0], [1.0, 0.0], q.top_normal],
                     };
-                    let m = collide(&gi.poly(l, h), &qp);
+                    let m = collide(&poly, &qp);
                     if m.count > 0 {
                         let key = ((i as u64) << 48) | ((1u64 << 39) + ((qi as u64) << 8));
                         let (ba, bg) = (self.body(l, a), self.body(l, self.ground));
