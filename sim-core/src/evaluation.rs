@@ -162,6 +162,16 @@ struct Pack<V: Lanes> {
     pitch: Vec<f64>,
 }
 
+/// `x.rem_euclid(2π)`, skipping the `fmod` when x is already in [0, 2π) (where it returns x).
+#[inline]
+fn rem_tau(x: f64) -> f64 {
+    if (0.0..TAU).contains(&x) {
+        x
+    } else {
+        x.rem_euclid(TAU)
+    }
+}
+
 fn check_genome(genome: &Genome, shape: &Shape) -> Result<(), SimError> {
     let expected = 2 + shape.columns();
     if genome.genes().len() != expected {
@@ -217,9 +227,9 @@ impl<V: Lanes> Pack<V> {
                 self.world.actuate_voxel(l, v, u);
             }
             let p = self.raw_pitch(l);
-            let mut d = p - self.pitch[l].rem_euclid(TAU);
+            let mut d = p - rem_tau(self.pitch[l]);
             // unwrap: bring the increment into (−π, π]
-            d = (d + PI).rem_euclid(TAU) - PI;
+            d = rem_tau(d + PI) - PI;
             self.pitch[l] += d;
         }
     }

@@ -1,4 +1,4 @@
-//! The world: a robot's bodies, springs, ropes and contacts on a terrain, and the step.
+//! The world: the robots' bodies, springs, ropes and contacts on a terrain, and the step.
 //!
 //! Step order (dyn4j 3.3.0 `World.step` → `Island.solve`, SIM-REFERENCE §3.2):
 //! 1. collision detection from the current poses (dyn4j detects at the end of the previous step:
@@ -14,12 +14,14 @@
 //!    have no position correction);
 //! 7. stability checks.
 //!
-//! No allocation happens in the step: every buffer is sized at construction.
+//! No allocation happens in the step: every buffer is sized at construction (a lane's contact list
+//! grows only when it holds more manifolds than ever before).
 //!
-//! A world holds up to [`LANES`] copies of the robot stepped in lock-step (one per lane, same
-//! shape and terrain, each with its own controls): the joints and the integration run on all lanes
-//! at once ([`super::lanes`]), collision detection and contacts run per lane on that lane's scalar
-//! bodies. Each lane does exactly the scalar operations in the scalar order, so a robot's outcome
+//! A `World<V>` holds `V::N` copies of the robot stepped in lock-step (one per lane of
+//! [`Lanes`] `V`: `f64` for one robot, [`super::lanes::F64x8`] for a pack; same shape and terrain,
+//! each with its own controls): the joints, the integration and the bounding-box tests run on all
+//! lanes at once ([`super::lanes`]); the narrow phase and the contacts run per lane on that lane's
+//! scalar bodies. Each lane does exactly the scalar operations in the scalar order, so a robot's outcome
 //! is bit-identical whatever lane it is in and whoever its neighbours are. A lane that fails a
 //! stability check is retired (its error kept, its state reset, its contacts skipped).
 //!
@@ -137,7 +139,8 @@ impl Isa {
     }
 }
 
-/// Up to [`LANES`] copies of the simulated robot on their ground, stepped in lock-step.
+/// `V::N` copies of the simulated robot on their ground, stepped in lock-step (`World<f64>`: one
+/// robot, the scalar engine; `World<F64x8>`: a pack of up to [`LANES`]).
 #[derive(Clone, Debug)]
 pub struct World<V: Lanes> {
     /// Rigid bodies at their initial pose, with the mass properties every lane shares; the last one
@@ -1063,7 +1066,23 @@ impl<V: Lanes> World<V> {
             }
         }
         self.step_index += 1;
+        // a first test in all lanes at once; a flagged lane gets the exact scalar check
+        let finite = |x: V| (x - x).le_zero_bits();
+        let max2 = V::splat(self.max_speed * self.max_speed);
+        let mut flagged = 0u32;
+        for s in &self.state[..self.ground] {
+            let v2 = s.vel[0] * s.vel[0] + s.vel[1] * s.vel[1];
+            let ok = finite(s.pos[0])
+                & finite(s.pos[1])
+                & finite(s.angle)
+                & finite(v2)
+                & finite(s.omega);
+            flagged |= !ok | V::bits(v2.gt(max2));
+        }
         for l in lanes() {
+            if flagged >> l & 1 == 0 && self.last_max_depth[l] <= self.max_penetration {
+                continue;
+            }
             if let Err(e) = self.check(l) {
                 self.errors[l] = Some(e);
                 self.retire(l);
