@@ -63,6 +63,8 @@ pub trait Lanes:
     fn ne_zero(self) -> Self::Mask;
     /// Bit `i` set where lane `i` is ≤ 0.
     fn le_zero_bits(self) -> u32;
+    /// Bit `i` set where lane `i` is finite.
+    fn finite_bits(self) -> u32;
     /// `a` where `m` is set, `b` elsewhere.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// Lane-wise `a && b`.
@@ -155,6 +157,10 @@ impl Lanes for f64 {
         u32::from(self <= 0.0)
     }
     #[inline(always)]
+    fn finite_bits(self) -> u32 {
+        u32::from(self.is_finite())
+    }
+    #[inline(always)]
     fn select(m: bool, a: f64, b: f64) -> f64 {
         if m {
             a
@@ -234,6 +240,14 @@ impl Lanes for F64x8 {
         let mut bits = 0u32;
         for i in 0..LANES {
             bits |= u32::from(self.0[i] <= 0.0) << i;
+        }
+        bits
+    }
+    #[inline(always)]
+    fn finite_bits(self) -> u32 {
+        let mut bits = 0u32;
+        for i in 0..LANES {
+            bits |= u32::from(self.0[i].is_finite()) << i;
         }
         bits
     }

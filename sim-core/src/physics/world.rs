@@ -1067,7 +1067,7 @@ impl<V: Lanes> World<V> {
         }
         self.step_index += 1;
         // a first test in all lanes at once; a flagged lane gets the exact scalar check
-        let finite = |x: V| (x - x).le_zero_bits();
+        let finite = |x: V| x.finite_bits();
         let max2 = V::splat(self.max_speed * self.max_speed);
         let mut flagged = 0u32;
         for s in &self.state[..self.ground] {
