@@ -31,7 +31,7 @@ fn main() {
     let cfg = EvalConfig::default();
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/reference/2dvsrsim/paper_terrains_dev.csv"
+        "/tests/data/2dvsrsim/paper_terrains_dev.csv"
     ))
     .expect("reference data");
     for t in PAPER_TERRAINS {

@@ -10,7 +10,7 @@ use sim_core::{Genome, Shape, Terrain};
 use super::error::{CliError, CliResult};
 
 /// The gait the README's first command evaluates: the reference gait of 2D-VSR-Sim v1.2.1
-/// (`../shared/reference/2dvsrsim`, ΔX = 21.42 m on flat ground there).
+/// (`sim-core/tests/data/2dvsrsim`, ΔX = 21.42 m on flat ground there).
 pub const BUILTIN_GAIT: [f64; 5] = [0.8708, 0.7708, 0.1789, 0.0995, 0.4145];
 
 /// The terrain named by `--terrain SPEC` or read from `--terrain-file FILE` (lines `x,y`).

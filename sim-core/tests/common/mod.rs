@@ -3,11 +3,10 @@
 
 use std::io::Read;
 
-/// Directory of the 2D-VSR-Sim v1.2.1 reference data (`shared/` beside the repository).
-pub const REF_DIR: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../shared/reference/2dvsrsim/"
-);
+/// Directory of the 2D-VSR-Sim v1.2.1 reference data: a copy of the team's
+/// `shared/reference/2dvsrsim/` kept in the repository, so the tests do not depend on what lies
+/// beside the clone (CI checks out the repository alone).
+pub const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/2dvsrsim/");
 
 /// Reads a reference file; panics (fails the test) if it is missing.
 pub fn read_ref(name: &str) -> String {
