@@ -71,11 +71,13 @@ pub async fn bootstrap_and_serve(
         "OptimisationProgress",
         &qos::ros_default(),
     )?;
+    // Latched: the report is sent once, so a late joiner (the recorder, a node restarted by the
+    // supervisor) still gets the live robot's terrain.
     let terrain_pub = rn.publisher::<TerrainReport>(
         names::TERRAIN,
         "vsr_msgs",
         "TerrainReport",
-        &qos::ros_default(),
+        &qos::latched(),
     )?;
     let _spin = rn.spawn_spinner()?;
 
