@@ -1,21 +1,10 @@
 //! Determinism: the same input gives bit-identical output, serially, in batches, on any thread count.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use sim_core::{evaluate, evaluate_batch, EvalConfig, Genome, Shape, Simulation, Terrain};
 
-fn genomes(n: usize, seed: u64) -> Vec<Genome> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..n)
-        .map(|_| {
-            Genome::new(
-                (0..5).map(|_| rng.random::<f64>()).collect(),
-                &Shape::biped(),
-            )
-            .unwrap()
-        })
-        .collect()
-}
+mod common;
+
+use common::random_genomes as genomes;
 
 #[test]
 fn serial_repeat_is_bit_identical() {

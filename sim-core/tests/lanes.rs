@@ -8,18 +8,9 @@ use sim_core::{
     Terrain, LANES, PAPER_TERRAINS,
 };
 
-fn genomes(n: usize, seed: u64) -> Vec<Genome> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..n)
-        .map(|_| {
-            Genome::new(
-                (0..5).map(|_| rng.random::<f64>()).collect(),
-                &Shape::biped(),
-            )
-            .unwrap()
-        })
-        .collect()
-}
+mod common;
+
+use common::random_genomes as genomes;
 
 fn bits(r: &Result<Evaluation, SimError>) -> Result<[u64; 4], SimError> {
     r.as_ref()

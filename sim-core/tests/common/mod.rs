@@ -3,6 +3,24 @@
 
 use std::io::Read;
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sim_core::{Genome, Shape};
+
+/// `n` biped genomes with genes uniform in [0, 1), reproducible from `seed` (ChaCha8).
+pub fn random_genomes(n: usize, seed: u64) -> Vec<Genome> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            Genome::new(
+                (0..5).map(|_| rng.random::<f64>()).collect(),
+                &Shape::biped(),
+            )
+            .expect("5 genes in [0, 1) fit the biped")
+        })
+        .collect()
+}
+
 /// Directory of the 2D-VSR-Sim v1.2.1 reference data: a copy of the team's
 /// `shared/reference/2dvsrsim/` kept in the repository, so the tests do not depend on what lies
 /// beside the clone (CI checks out the repository alone).
