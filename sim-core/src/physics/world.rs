@@ -652,6 +652,14 @@ impl<V: Lanes> World<V> {
         self.controls[v].set(l, u);
     }
 
+    /// Copies lane `l`'s touched bodies (those its contacts act on) into `scratch`.
+    #[inline]
+    fn load_touched(&self, l: usize, scratch: &mut [Body]) {
+        for &b in &self.touched[l] {
+            scratch[b] = self.state[b].get(l, &self.bodies[b]);
+        }
+    }
+
     /// Stops lane `l`: back to the initial state with no impulses, skipped by the per-lane work
     /// (so a blown-up lane holds no NaN or denormal values that could slow its neighbours).
     fn retire(&mut self, l: usize) {
@@ -937,9 +945,7 @@ impl<V: Lanes> World<V> {
             s.omega *= V::splat(self.ang_damp);
         }
         for l in lanes() {
-            for &b in &self.touched[l] {
-                scratch[b] = self.state[b].get(l, &self.bodies[b]);
-            }
+            self.load_touched(l, &mut scratch);
             for c in &mut self.contacts[l] {
                 c.init(&mut scratch, self.restitution_velocity, self.warm);
             }
@@ -1020,9 +1026,7 @@ impl<V: Lanes> World<V> {
                 if self.contacts[l].is_empty() {
                     continue;
                 }
-                for &b in &self.touched[l] {
-                    scratch[b] = self.state[b].get(l, &self.bodies[b]);
-                }
+                self.load_touched(l, &mut scratch);
                 for c in &mut self.contacts[l] {
                     min_sep[l] = min_sep[l].min(c.solve_position(
                         &mut scratch,
