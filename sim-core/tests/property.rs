@@ -1,4 +1,4 @@
-//! Property test: 1000 random genomes (ChaCha8, fixed seed) × the six paper terrains never blow up:
+//! Property test: 2000 random genomes (ChaCha8, fixed seed) × the six paper terrains never blow up:
 //! every evaluation returns Ok with finite outcomes, speed ≤ 10 m/s; deep penetration (> 0.5 m) is
 //! reported as an error by the simulator itself, so Ok also means no such penetration. And the error
 //! path: an unstable preset returns an error, never a number.
@@ -28,7 +28,7 @@ fn random_genomes_never_blow_up_on_any_paper_terrain() {
     let n: usize = std::env::var("VSR_PROPTEST_GENOMES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+        .unwrap_or(2000);
     let gs = genomes(n, 0x5eed_2024);
     let cfg = EvalConfig::default();
     for t in PAPER_TERRAINS {

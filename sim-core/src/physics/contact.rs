@@ -130,9 +130,11 @@ impl ContactConstraint {
     }
 
     /// One velocity iteration in lane `lane` of `vels`: friction of every point, then the normal
-    /// impulses.
+    /// impulses. `GROUND`: body `b` is the static ground, whose velocity is +0 and stays +0 (its
+    /// inverse mass and inertia are 0, so each update adds ±0 to +0): its terms are formed from
+    /// the constant +0 (same operations, same bits) and its update is skipped.
     #[inline(always)]
-    pub fn solve<V: Lanes>(&mut self, vels: &mut Vels<V>, lane: usize) {
+    pub fn solve<V: Lanes, const GROUND: bool>(&mut self, vels: &mut Vels<V>, lane: usize) {
         let n = self.normal;
         let t = [n[1], -n[0]];
         let [ima, iia, imb, iib] = self.inv;
@@ -141,17 +143,23 @@ impl ContactConstraint {
             [vels[ia][0].get(lane), vels[ia][1].get(lane)],
             vels[ia][2].get(lane),
         );
-        let (mut vb, mut wb) = (
-            [vels[ib][0].get(lane), vels[ib][1].get(lane)],
-            vels[ib][2].get(lane),
-        );
+        let (mut vb, mut wb) = if GROUND {
+            ([0.0, 0.0], 0.0)
+        } else {
+            (
+                [vels[ib][0].get(lane), vels[ib][1].get(lane)],
+                vels[ib][2].get(lane),
+            )
+        };
         macro_rules! push {
             ($l:expr, $d:expr, $ca:expr, $cb:expr) => {{
                 let l = $l;
                 va = [va[0] - ima * l * $d[0], va[1] - ima * l * $d[1]];
                 wa -= iia * $ca * l;
-                vb = [vb[0] + imb * l * $d[0], vb[1] + imb * l * $d[1]];
-                wb += iib * $cb * l;
+                if !GROUND {
+                    vb = [vb[0] + imb * l * $d[0], vb[1] + imb * l * $d[1]];
+                    wb += iib * $cb * l;
+                }
             }};
         }
         for p in &mut self.points[..self.count] {
@@ -210,9 +218,11 @@ impl ContactConstraint {
         vels[ia][0].set(lane, va[0]);
         vels[ia][1].set(lane, va[1]);
         vels[ia][2].set(lane, wa);
-        vels[ib][0].set(lane, vb[0]);
-        vels[ib][1].set(lane, vb[1]);
-        vels[ib][2].set(lane, wb);
+        if !GROUND {
+            vels[ib][0].set(lane, vb[0]);
+            vels[ib][1].set(lane, vb[1]);
+            vels[ib][2].set(lane, wb);
+        }
     }
 
     /// One position iteration (dyn4j `SequentialImpulses.solvePositionContraints`): the separation

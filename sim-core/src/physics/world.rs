@@ -81,6 +81,47 @@ fn above_top_edge(p: &Poly4, q: &crate::terrain::Quad) -> bool {
     p.v.iter().all(|&w| dot(n, w) - o > 0.0)
 }
 
+/// One terrain quad per lane (each lane's own), for testing a square against it in all lanes at
+/// once.
+#[derive(Clone, Copy, Debug, Default)]
+struct QuadLanes<V> {
+    x0: V,
+    x1: V,
+    top: V,
+    n: [V; 2],
+    o: V,
+}
+
+impl<V: Lanes> QuadLanes<V> {
+    /// Lane `l` holds `q`.
+    #[inline]
+    fn set(&mut self, l: usize, q: &crate::terrain::Quad) {
+        self.x0.set(l, q.x0);
+        self.x1.set(l, q.x1);
+        self.top.set(l, q.y0.max(q.y1));
+        self.n[0].set(l, q.top_normal[0]);
+        self.n[1].set(l, q.top_normal[1]);
+        let n = q.top_normal;
+        self.o.set(l, n[0] * q.x1 + n[1] * q.y1);
+    }
+
+    /// The lanes where the square `g` with vertices `v` ([`SquareGeom::vertices`]) gets no contact
+    /// from this quad because the narrow phase would skip it: its box is beside or above the quad's
+    /// box, or every vertex is above the quad's top edge ([`above_top_edge`], computed with the
+    /// same operations in every lane).
+    #[inline(always)]
+    fn clear_of(&self, g: &SquareGeom<V>, v: &[[V; 2]; 4]) -> u32 {
+        let beside = V::bits(self.x1.lt(g.aabb[0])) | V::bits(g.aabb[2].lt(self.x0));
+        let over = V::bits(self.top.lt(g.aabb[1]));
+        let mut above = u32::MAX;
+        for w in v {
+            let d = self.n[0] * w[0] + self.n[1] * w[1] - self.o;
+            above &= V::bits(V::splat(0.0).lt(d));
+        }
+        beside | over | above
+    }
+}
+
 /// A square's centre, rotation and bounding box in every lane (collision detection).
 #[derive(Clone, Copy, Debug, Default)]
 struct SquareGeom<V> {
@@ -106,6 +147,20 @@ impl<V: Lanes> SquareGeom<V> {
             ],
             n: [[r[1], -r[0]], [r[0], r[1]], [-r[1], r[0]], [-r[0], -r[1]]],
         }
+    }
+
+    /// The polygon's vertices in every lane, with exactly the operations of [`SquareGeom::poly`].
+    #[inline(always)]
+    fn vertices(&self, h: f64) -> [[V; 2]; 4] {
+        let (c, r) = (self.c, self.r);
+        let ux = [r[0] * h, r[1] * h];
+        let uy = [-r[1] * h, r[0] * h];
+        [
+            [c[0] - ux[0] - uy[0], c[1] - ux[1] - uy[1]],
+            [c[0] + ux[0] - uy[0], c[1] + ux[1] - uy[1]],
+            [c[0] + ux[0] + uy[0], c[1] + ux[1] + uy[1]],
+            [c[0] - ux[0] + uy[0], c[1] - ux[1] + uy[1]],
+        ]
     }
 
     #[inline]
@@ -799,17 +854,31 @@ impl<V: Lanes> World<V> {
         // square–ground: per lane, the highest terrain under the robot; a square above it in every
         // lane is skipped
         let mut top = V::splat(f64::NEG_INFINITY);
+        let quads = self.terrain.quads();
+        // lanes whose robot spans at most two terrain quads (long slopes: the valley), with those
+        // quads: there each square is tested against both in all lanes at once
+        let mut few = 0u32;
+        let mut near = [QuadLanes::<V>::default(); 2];
         for l in set_lanes(live_bits) {
             let mut x = [f64::INFINITY, f64::NEG_INFINITY];
             for vb in &self.voxel_boxes {
                 x = [x[0].min(vb[0].get(l)), x[1].max(vb[2].get(l))];
             }
             top.set(l, self.terrain.top_in(x[0], x[1]));
+            let (lo, hi) = self.terrain.quads_in(x[0], x[1]);
+            if lo < hi && hi - lo <= 2 {
+                few |= 1 << l;
+                near[0].set(l, &quads[lo]);
+                near[1].set(l, &quads[hi - 1]);
+            }
         }
-        let quads = self.terrain.quads();
         for i in 0..self.squares.len() {
             let gi = &self.geom[i];
-            let low = (gi.aabb[1] - top).le_zero_bits() & live_bits;
+            let mut low = (gi.aabb[1] - top).le_zero_bits() & live_bits;
+            if low & few != 0 {
+                let v = gi.vertices(h);
+                low &= !(near[0].clear_of(gi, &v) & near[1].clear_of(gi, &v) & few);
+            }
             let a = self.squares[i].body;
             for l in set_lanes(low) {
                 let ab = gi.aabb(l);
@@ -969,6 +1038,7 @@ impl<V: Lanes> World<V> {
             r.init(props, state, self.warm, live);
         }
         let vels = &mut *self.vels;
+        let ground = self.ground;
         for (v, s) in vels.iter_mut().zip(state.iter()) {
             *v = [s.vel[0], s.vel[1], s.omega];
         }
@@ -987,7 +1057,11 @@ impl<V: Lanes> World<V> {
             }
             for l in lanes() {
                 for c in &mut self.contacts[l] {
-                    c.solve(vels, l);
+                    if c.b == ground {
+                        c.solve::<V, true>(vels, l);
+                    } else {
+                        c.solve::<V, false>(vels, l);
+                    }
                 }
             }
         }
