@@ -8,19 +8,21 @@ string terrain
 string algorithm
 # Seed of the run.
 uint64 seed
-# Archive grid shape (cells per behaviour dimension: squish, wobble); empty for CMA-ES.
+# Archive grid shape (cells per behaviour dimension: squish, wobble); [10, 10] for archives built
+# by the optimiser node, whatever the algorithm (CMA-ES keeps a 10x10 archive too).
 uint32[] shape
-# Lower bounds of the behaviour space, one per dimension.
+# Lower bounds of the behaviour space, one per dimension (squish m^2, wobble rad^2).
 float64[] bounds_low
-# Upper bounds of the behaviour space, one per dimension.
+# Upper bounds of the behaviour space, one per dimension (squish m^2, wobble rad^2); values
+# outside the bounds are clipped into the edge cells.
 float64[] bounds_high
 # Number of filled cells (elites).
 uint32 elites
 # Fraction of cells filled (0..1).
 float64 coverage
-# QD score: sum of the elites' fitness (offset so every elite counts positively), metres.
+# QD score: sum of the elites' fitness (offset 0, fitness is never negative), m/s.
 float64 qd_score
-# Best fitness in the archive, metres.
+# Best fitness in the archive, m/s (0 for an archive without elites).
 float64 best_fitness
 # Evaluations spent to build it.
 uint64 evaluations

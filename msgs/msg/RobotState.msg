@@ -1,8 +1,12 @@
-# The live robot of a sim node, published every control step on /vsr/robot_state.
+# The live robot of a sim node, published on /vsr/robot_state at the node's publish_hz
+# (default 20 Hz, wall clock; between two messages the simulation advances rate / publish_hz
+# seconds). Nothing is published by a sim node started with live:=false.
 
-# Stamp = sim time; frame_id = the world frame ("world").
+# Stamp = simulated time accumulated over every episode (the same as /clock);
+# frame_id = the world frame ("world").
 std_msgs/Header header
-# Simulated time since the run started, in seconds.
+# Simulated time since the current episode started, in seconds (the live robot restarts its
+# episode every episode_s seconds and when the terrain changes).
 float64 sim_time
 # Terrain the robot is on.
 string terrain
@@ -10,7 +14,8 @@ string terrain
 Gait gait
 # Every voxel, in the robot's grid order.
 VoxelState[] voxels
-# Centre of mass of the robot in metres (world frame).
+# Centre of the robot (mean of the voxel centres) in metres (world frame).
 geometry_msgs/Point centre
-# Pitch of the body in radians (counter-clockwise positive).
+# Pitch of the body in radians (counter-clockwise positive, unwrapped): the angle of the line from
+# the top-left to the top-right outer corner.
 float64 pitch

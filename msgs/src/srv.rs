@@ -42,7 +42,8 @@ pub struct OptimiseRequest {
     pub batch_size: u32,
     /// Seed.
     pub seed: u64,
-    /// Answer when done (true) or when queued (false).
+    /// Answer when done and stored (true) or when queued (false; follow the job on
+    /// `/vsr/optimisation_progress`).
     pub wait: bool,
 }
 /// Response of `vsr_msgs/srv/Optimise`.
@@ -77,7 +78,7 @@ pub struct GetGaitResponse {
     pub message: String,
     /// The chosen elite.
     pub elite: Elite,
-    /// "archive", "transfer" or "cache".
+    /// "archive", "transfer" or "transfer-cached" (empty on failure).
     pub source: String,
     /// Archive the elite comes from.
     pub archive_id: String,

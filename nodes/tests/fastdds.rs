@@ -3,10 +3,13 @@
 //! `tests/fastdds/run.sh` — a private network namespace with loopback only; sim node 1, the
 //! optimiser and the repertoire with the Enhanced mapping; the peer calling `optimise`,
 //! `get_gait`, `evaluate` and the parameter services, subscribing to `/vsr/robot_state`, sending
-//! Cyclone-style requests (a mapping mismatch) and serving a `GetGait` of its own that `vsr call`
-//! calls (in-process, `vsr_nodes::node::run_call`, by this test binary re-run inside the namespace:
-//! see `fastdds_call_helper`). Once with `RMW_IMPLEMENTATION=rmw_fastrtps_cpp`, once with it unset
-//! (the default).
+//! Cyclone-style requests (a mapping mismatch, to the repertoire and to a node's parameter
+//! services; each must be logged once) and serving a `GetGait` of its own that a Rust client
+//! calls: this test binary re-run inside the namespace (`fastdds_call_helper`), a vsr-ros node
+//! calling through ros2-client's `Client` and waiting on ros2-client's own endpoint matching. That
+//! is not `vsr call` (`run_call`, which waits on the graph plus a grace period): `vsr call`
+//! against a Fast DDS server is not tested here. Once with `RMW_IMPLEMENTATION=rmw_fastrtps_cpp`,
+//! once with it unset (the default).
 //! Fails — never skips — when Fast DDS, fastddsgen, cmake, a C++ compiler or `unshare` is missing.
 
 use std::path::{Path, PathBuf};
@@ -133,6 +136,7 @@ fn scenario(rmw: &str, domain: &str) {
         "PASS mismatch-sent",
         "PASS mismatch-survived",
         "PASS mismatch-logged-once",
+        "PASS param-mismatch-logged-once",
         "PASS serve",
         "PASS rust-client",
         "PASS mapping-sim",

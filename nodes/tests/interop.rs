@@ -58,6 +58,10 @@ fn suite_end_to_end_against_cyclone_dds() {
         "PASS restart-get-gait",
         "PASS corrupt-file",
         "PASS optimise-same-in-process",
+        "PASS bad-store-archive-genes",
+        "PASS bad-store-archive-empty",
+        "PASS param-cyclone-no-reply",
+        "PASS param-mismatch-logged-once",
     ] {
         assert!(stdout.contains(needle), "missing check {needle}");
     }

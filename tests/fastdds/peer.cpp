@@ -561,10 +561,12 @@ int main(int argc, char** argv)
                 std::to_string(matched) + ")");
         check("mismatch-sent", sent == 3, "sent=" + std::to_string(sent));
 
-        // What `ros2 param get` on rmw_cyclonedds_cpp meets: a Cyclone-style get_parameters to
+        // What `ros2 param get` on rmw_cyclonedds_cpp meets: Cyclone-style get_parameters to
         // /cyc/sim_2, a node running the Cyclone mapping. ros2-client serves parameters with the
-        // Enhanced mapping only, so this request cannot be decoded and gets no reply. This pins
-        // the limitation stated in the README; if it ever gets a reply, update the README.
+        // Enhanced mapping only, so these requests cannot be decoded and get no reply. This pins
+        // the limitation stated in the README; if they ever get a reply, update the README.
+        // Three of them, as three `ros2 param get` calls: run.sh checks that sim_2 logs the
+        // mismatch once, with a hint (param-mismatch-logged-once).
         DataWriter* pw = cy.pub->create_datawriter(
                 cy.topic("rq/cyc/sim_2/get_parametersRequest", TypeSupport(new rs::CycloneGetParameters_Request_PubSubType()),
                         "rcl_interfaces::srv::dds_::GetParameters_Request_"),
@@ -575,11 +577,16 @@ int main(int argc, char** argv)
                 reader_qos());
         bool pm = wait_writer_matched(pw, 20) && wait_reader_matched(pr, 20);
         if (pm) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-        rs::CycloneGetParameters_Request_ pq;
-        pq.client_guid(0x0123456789abcdefULL);
-        pq.seq(1);
-        pq.names({"episode_s"});
-        bool psent = pm && pw->write(&pq);
+        int psent_n = 0;
+        for (int i = 1; pm && i <= 3; i++) {
+            rs::CycloneGetParameters_Request_ pq;
+            pq.client_guid(0x0123456789abcdefULL);
+            pq.seq(i);
+            pq.names({"episode_s"});
+            if (pw->write(&pq)) psent_n++;
+            std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        }
+        bool psent = psent_n == 3;
         bool replied = false;
         auto pend = Clock::now() + std::chrono::seconds(5);
         while (psent && !replied && !deadline_passed(pend)) {
@@ -589,10 +596,12 @@ int main(int argc, char** argv)
             while (pr->take_next_sample(&r, &si) == ReturnCode_t::RETCODE_OK) replied = replied || si.valid_data;
         }
         check("cyclone-param-limit", psent && !replied,
-                std::string("Cyclone-style get_parameters to /cyc/sim_2: ") +
-                        (!psent ? "not sent (matched=" + std::to_string(pm) + ")"
+                std::string("3 Cyclone-style get_parameters to /cyc/sim_2: ") +
+                        (!psent ? "not all sent (matched=" + std::to_string(pm) + ", sent=" +
+                                          std::to_string(psent_n) + ")"
                                 : replied ? "got a reply: the parameter services now follow the mapping, update the README"
                                           : "no reply within 5 s (ros2-client's parameter services are Enhanced only)"));
+        pw->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
         cy.pub->delete_datawriter(w);
         cy.dp->delete_contained_entities();
         DomainParticipantFactory::get_instance()->delete_participant(cy.dp);
@@ -608,7 +617,9 @@ int main(int argc, char** argv)
                      : std::string("no reply after the bad requests"));
     }
 
-    // -- ours as a client of a Fast DDS server: the runner's `vsr call` against our server.
+    // -- ours as a client of a Fast DDS server: run.sh starts the Rust client (the fastdds test
+    // binary re-entered as `fastdds_call_helper`: a vsr-ros node calling through ros2-client's
+    // Client, not `vsr call`) once this server is up; here we only count what it answered.
     {
         auto end = Clock::now() + std::chrono::seconds(60);
         while (server.answered == 0 && !deadline_passed(end)) {

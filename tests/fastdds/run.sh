@@ -121,6 +121,17 @@ else
   fail "mismatch-logged-once: $n_warn warnings in the repertoire's log (want 1, with a mapping hint)"
 fi
 
+# The peer's three Cyclone-style get_parameters to /cyc/sim_2 (ros2-client's parameter services
+# are Enhanced only): one warning with a mapping hint, ros2-client's own per-request warning
+# ("GetParameter request error") not repeated.
+n_hint=$(grep -c "get_parameters: cannot decode a request" "$WORK/sim2.err" || true)
+n_raw=$(grep -c "GetParameter request error" "$WORK/sim2.err" || true)
+if [[ $n_hint == 1 && $n_raw == 1 ]] && grep "get_parameters: cannot decode a request" "$WORK/sim2.err" | grep -q "mapping mismatch?"; then
+  pass "param-mismatch-logged-once: $(grep "get_parameters: cannot decode a request" "$WORK/sim2.err" | sed 's/\x1b\[[0-9;]*m//g; s/^.*WARN *//' | cut -c1-160)..."
+else
+  fail "param-mismatch-logged-once: $n_hint hint(s), $n_raw 'GetParameter request error' line(s) in sim2's log (want 1 and 1)"
+fi
+
 # Nobody died: every node still running, none panicked; then a clean SIGTERM.
 for n in sim sim2 opt rep; do
   v="P_$n"

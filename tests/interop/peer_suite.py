@@ -15,8 +15,9 @@ import time
 from rospeer import Header, Peer, check, finish, info, take_for, wait_matched
 from vsr_types import (
     EvaluateRep, EvaluateReq, Gait, GetArchiveRep, GetArchiveReq, GetGaitRep, GetGaitReq,
-    ListArchivesRep, ListArchivesReq, MarkerArray, OptimisationProgress, OptimiseRep, OptimiseReq,
-    RobotState, RunGaitRep, RunGaitReq, TerrainReport,
+    GetParametersRep, GetParametersReq, ListArchivesRep, ListArchivesReq, MarkerArray,
+    OptimisationProgress, OptimiseRep, OptimiseReq, RobotState, RunGaitRep, RunGaitReq,
+    StoreArchiveRep, StoreArchiveReq, TerrainReport,
 )
 
 EPISODE = float(os.environ.get("VSR_EPISODE_S", "2.0"))
@@ -28,6 +29,22 @@ def gait(genes):
     return Gait(genes=list(genes))
 
 
+def archive_json(genomes, genome_len=5):
+    """optim's GridArchive JSON on the preset's 10x10 squish x wobble grid, each genome an elite at
+    (squish 0.3 m^2, wobble 0.01 rad^2), i.e. in cell 20: give at most one genome."""
+    return json.dumps({
+        "format_version": 1, "shape": [10, 10], "bounds": [[0.0, 1.4], [0.0, 0.14]], "rule": "Qdpy",
+        "reject_duplicates": False, "genome_len": genome_len,
+        "elites": [{"genome": list(g), "fitness": 1.0, "descriptor": [0.3, 0.01], "cell": 20, "evaluation": 1}
+                   for g in genomes],
+    })
+
+
+def store_req(aid, archive):
+    return dict(id=aid, terrain="flat", algorithm="map-elites", seed=1, evaluations=1, episode_s=EPISODE,
+                archive_json=archive)
+
+
 def clients(peer):
     c = {
         "eval1": peer.client("/vsr/sim_1/evaluate", EvaluateReq, EvaluateRep),
@@ -37,6 +54,7 @@ def clients(peer):
         "gg": peer.client("/vsr/repertoire/get_gait", GetGaitReq, GetGaitRep),
         "la": peer.client("/vsr/repertoire/list_archives", ListArchivesReq, ListArchivesRep),
         "ga": peer.client("/vsr/repertoire/get_archive", GetArchiveReq, GetArchiveRep),
+        "sa": peer.client("/vsr/repertoire/store_archive", StoreArchiveReq, StoreArchiveRep),
     }
     for name, cl in c.items():
         if not cl.wait_for_service(20):
@@ -88,6 +106,13 @@ def phase_main(peer):
     bad("optimise-terrain", c["opt"], "moon", algorithm="cma-es", terrain="moon", budget=10, batch_size=5,
         seed=1, wait=True)
     bad("get-gait-terrain", c["gg"], "mud", terrain="mud")
+    # Archives no sim node could evaluate, or with nothing in them: refused, nothing stored (the
+    # next check still finds the store empty, and list-archives below only the optimised one).
+    bad("store-archive-genes", c["sa"], "gene 0 (amplitude) = 7 is outside [0, 1]",
+        **store_req("bad-genes", archive_json([[7.0, 0.5, 0.5, 0.5, 0.5]])))
+    bad("store-archive-count", c["sa"], "expected 5 genes",
+        **store_req("bad-count", archive_json([[0.5]], genome_len=None)))
+    bad("store-archive-empty", c["sa"], "no elites", **store_req("bad-empty", archive_json([])))
     bad("get-gait-empty-store", c["gg"], "no archive", terrain="flat")
     bad("get-archive-id", c["ga"], "nope", id="nope")
     bad("run-gait-rate", c["run"], "rate", terrain="flat", gait=gait(GOOD), rate=-3.0)
@@ -204,6 +229,15 @@ def phase_main(peer):
     check("get-gait-spiky-archive", rs2 is not None and rs2.ok and rs2.source == "archive"
           and rs2.elite.fitness >= 0, f"source={rs2.source if rs2 else None} from {rs2.archive_id if rs2 else None}")
     rf2, _ = c["gg"].call(terrain="flat")
+
+    # `ros2 param get` on rmw_cyclonedds_cpp: get_parameters in the Cyclone mapping, three times,
+    # to sim_2. ros2-client serves parameters with the Enhanced mapping only, so there is no reply
+    # (the README's stated limit); run_suite.sh checks that sim_2 logged it once, with a hint.
+    pc = peer.client("/vsr/sim_2/get_parameters", GetParametersReq, GetParametersRep)
+    matched = pc.wait_for_service(20)
+    replies = [pc.call(timeout_s=2, names=["episode_s"])[0] for _ in range(3)] if matched else []
+    check("param-cyclone-no-reply", matched and len(replies) == 3 and all(r is None for r in replies),
+          f"matched={matched}, replies={replies}")
 
     with open(STATE, "w") as f:
         json.dump({"ids": sorted(a.id for a in rl.archives), "best": rf2.elite.fitness, "p50_ms": p50,

@@ -27,6 +27,15 @@ timeout 60 "$VSR_PYTHON" "$HERE/peer_suite.py" main || rc=$?
 if grep -q "store: skipped.*broken.json" "$WORK/rep.err"; then echo "PASS corrupt-file: reported and skipped"
 else echo "FAIL corrupt-file: not reported"; rc=1; fi
 ls "$WORK/store" | sed 's/^/INFO store file: /'
+# The peer's three Cyclone-style get_parameters to sim_2: one warning with a mapping hint, and
+# ros2-client's own per-request warning ("GetParameter request error") not repeated.
+n_hint=$(grep -c "get_parameters: cannot decode a request" "$WORK/sim2.err" || true)
+n_raw=$(grep -c "GetParameter request error" "$WORK/sim2.err" || true)
+if [[ $n_hint == 1 && $n_raw == 1 ]] && grep "get_parameters: cannot decode a request" "$WORK/sim2.err" | grep -q "mapping mismatch?"; then
+  echo "PASS param-mismatch-logged-once: $(grep "get_parameters: cannot decode a request" "$WORK/sim2.err" | sed 's/\x1b\[[0-9;]*m//g; s/^.*WARN *//' | cut -c1-160)…"
+else
+  echo "FAIL param-mismatch-logged-once: $n_hint hint(s), $n_raw GetParameter request error line(s) in sim_2's log (want 1 and 1)"; rc=1
+fi
 kill -KILL "$REP" 2>/dev/null || true
 wait "$REP" 2>/dev/null || true
 start_node rep2 $RUN "$BIN/repertoire_node" --ros-args -p store:="$WORK/store"

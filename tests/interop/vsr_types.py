@@ -287,3 +287,55 @@ class RunGaitRep(IdlStruct, typename="vsr_msgs::srv::dds_::RunGait_Response_"):
     seq: t.int64 = 0
     ok: bool = False
     message: str = ""
+
+
+@dataclass
+class StoreArchiveReq(IdlStruct, typename="vsr_msgs::srv::dds_::StoreArchive_Request_"):
+    client_guid: t.uint64 = 0
+    seq: t.int64 = 0
+    id: str = ""
+    terrain: str = ""
+    algorithm: str = ""
+    seed: t.uint64 = 0
+    evaluations: t.uint64 = 0
+    episode_s: t.float64 = 0.0
+    archive_json: str = ""
+
+
+@dataclass
+class StoreArchiveRep(IdlStruct, typename="vsr_msgs::srv::dds_::StoreArchive_Response_"):
+    client_guid: t.uint64 = 0
+    seq: t.int64 = 0
+    ok: bool = False
+    message: str = ""
+    summary: ArchiveSummary = field(default_factory=ArchiveSummary)
+
+
+# ---- rcl_interfaces parameter services, as `ros2 param` on rmw_cyclonedds_cpp sends them --------
+
+@dataclass
+class ParameterValue(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterValue_"):
+    type: t.uint8 = 0
+    bool_value: bool = False
+    integer_value: t.int64 = 0
+    double_value: t.float64 = 0.0
+    string_value: str = ""
+    byte_array_value: t.sequence[t.uint8] = field(default_factory=list)
+    bool_array_value: t.sequence[bool] = field(default_factory=list)
+    integer_array_value: t.sequence[t.int64] = field(default_factory=list)
+    double_array_value: t.sequence[t.float64] = field(default_factory=list)
+    string_array_value: t.sequence[str] = field(default_factory=list)
+
+
+@dataclass
+class GetParametersReq(IdlStruct, typename="rcl_interfaces::srv::dds_::GetParameters_Request_"):
+    client_guid: t.uint64 = 0
+    seq: t.int64 = 0
+    names: t.sequence[str] = field(default_factory=list)
+
+
+@dataclass
+class GetParametersRep(IdlStruct, typename="rcl_interfaces::srv::dds_::GetParameters_Response_"):
+    client_guid: t.uint64 = 0
+    seq: t.int64 = 0
+    values: t.sequence[ParameterValue] = field(default_factory=list)

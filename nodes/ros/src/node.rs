@@ -115,6 +115,59 @@ fn coerce(
     })
 }
 
+/// A parameter value as it is written after `-p name:=` (YAML).
+fn yaml_value(v: &ParameterValue) -> String {
+    use ParameterValue as P;
+    fn list<T>(items: &[T], f: impl Fn(&T) -> String) -> String {
+        format!("[{}]", items.iter().map(f).collect::<Vec<_>>().join(", "))
+    }
+    fn text(s: &str) -> String {
+        let plain = !s.is_empty()
+            && s.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/'))
+            && s.parse::<f64>().is_err()
+            && !matches!(s, "true" | "false" | "null" | "~");
+        if plain {
+            s.to_string()
+        } else {
+            format!("'{}'", s.replace('\'', "''"))
+        }
+    }
+    match v {
+        P::NotSet => "~".into(),
+        P::Boolean(b) => b.to_string(),
+        P::Integer(i) => i.to_string(),
+        P::Double(d) => format!("{d:?}"),
+        P::String(s) => text(s),
+        P::ByteArray(a) => list(a, |x| x.to_string()),
+        P::BooleanArray(a) => list(a, |x| x.to_string()),
+        P::IntegerArray(a) => list(a, |x| x.to_string()),
+        P::DoubleArray(a) => list(a, |x| format!("{x:?}")),
+        P::StringArray(a) => list(a, |x| text(x)),
+    }
+}
+
+/// The rule for `set_parameters` on a running node (ros2-client's parameter validator): every
+/// vsr node reads its parameters once, at start-up, so a new value would be stored and reported
+/// but change nothing. Such a set is refused (the caller gets `successful = false` and this
+/// reason) instead of silently accepted; setting a parameter to the value it already has is
+/// allowed (that changes nothing either, and keeps `ros2 param load` of a dump working).
+/// `use_sim_time` is not ours: ros2-client checks and applies it itself.
+pub fn read_at_startup(
+    startup: &BTreeMap<String, ParameterValue>,
+    name: &str,
+    value: &ParameterValue,
+) -> Result<(), String> {
+    match startup.get(name) {
+        Some(v) if v == value => Ok(()),
+        _ => Err(format!(
+            "parameter {name} is read at start-up only, so changing it on a running node would \
+             have no effect; restart the node with --ros-args -p {name}:={}",
+            yaml_value(value)
+        )),
+    }
+}
+
 impl RosNode {
     /// Starts a node from the process arguments (without the program name). Returns the node and
     /// the arguments that were not ROS arguments.
@@ -169,7 +222,12 @@ impl RosNode {
         }
         let dp = builder.build().map_err(ros_err)?;
         let context = Context::from_domain_participant(dp).map_err(ros_err)?;
-        let mut options = NodeOptions::new().enable_rosout(true);
+        let startup = params.clone();
+        let mut options = NodeOptions::new()
+            .enable_rosout(true)
+            .parameter_validator(Box::new(move |name, value| {
+                read_at_startup(&startup, name, value)
+            }));
         for (k, v) in &params {
             options = options.declare_parameter(k, v.clone());
         }
@@ -188,6 +246,7 @@ impl RosNode {
             .and_then(Severity::parse)
             .unwrap_or(Severity::Info);
         let logger = Arc::new(RosLogger::new(node.logging_handle(), &identity.name, min));
+        crate::log::set_mismatch_logger(&logger);
         tracing::info!(
             "{} on domain {domain}, service mapping {mapping:?}",
             identity.fully_qualified_name()
@@ -333,5 +392,51 @@ impl RosNode {
                 tracing::warn!("spinner stopped: {e:?}");
             }
         }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_running_node_refuses_new_parameter_values() {
+        let startup: BTreeMap<String, ParameterValue> = [
+            ("episode_s".to_string(), ParameterValue::Double(2.0)),
+            (
+                "store".to_string(),
+                ParameterValue::String("vsr-store".into()),
+            ),
+            ("live".to_string(), ParameterValue::Boolean(true)),
+        ]
+        .into_iter()
+        .collect();
+        assert_eq!(
+            read_at_startup(&startup, "episode_s", &ParameterValue::Double(2.0)),
+            Ok(())
+        );
+        let e = read_at_startup(&startup, "episode_s", &ParameterValue::Double(5.0))
+            .expect_err("a new value is refused");
+        assert!(e.contains("read at start-up"), "{e}");
+        assert!(
+            e.ends_with("restart the node with --ros-args -p episode_s:=5.0"),
+            "{e}"
+        );
+        let e = read_at_startup(
+            &startup,
+            "store",
+            &ParameterValue::String("/tmp/my store".into()),
+        )
+        .expect_err("refused");
+        assert!(e.ends_with("-p store:='/tmp/my store'"), "{e}");
+        let e = read_at_startup(&startup, "live", &ParameterValue::Boolean(false))
+            .expect_err("refused");
+        assert!(e.ends_with("-p live:=false"), "{e}");
+        assert_eq!(yaml_value(&ParameterValue::String("1.5".into())), "'1.5'");
+        assert_eq!(
+            yaml_value(&ParameterValue::DoubleArray(vec![0.5, 1.0])),
+            "[0.5, 1.0]"
+        );
+        assert_eq!(yaml_value(&ParameterValue::Integer(3)), "3");
     }
 }

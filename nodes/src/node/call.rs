@@ -8,11 +8,13 @@
 //! vsr call get-archive --id ID
 //! vsr call run-gait --sim 1 --terrain spiky --genes … --rate 2
 //! vsr call report-terrain --terrain spiky
+//! vsr call store-archive --file results/paper/archives/map-elites__flat__000.json --terrain flat
 //! ```
 //! `--json` prints the whole response as JSON; `--timeout SECS` bounds the wait. The exit status
 //! is non-zero when the service answers `ok = false` or does not answer. `--ros-args …` works as
 //! for the nodes (domain from `ROS_DOMAIN_ID`, mapping from `RMW_IMPLEMENTATION`).
 
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::{Parser, Subcommand};
@@ -21,11 +23,13 @@ use serde::{de::DeserializeOwned, Serialize};
 use vsr_msgs::{
     std_msgs::Header, EvaluateRequest, EvaluateResponse, Gait, GetArchiveRequest,
     GetArchiveResponse, GetGaitRequest, GetGaitResponse, ListArchivesRequest, ListArchivesResponse,
-    OptimiseRequest, OptimiseResponse, RunGaitRequest, RunGaitResponse, TerrainReport,
+    OptimiseRequest, OptimiseResponse, RunGaitRequest, RunGaitResponse, StoreArchiveRequest,
+    StoreArchiveResponse, TerrainReport,
 };
 use vsr_ros::{qos, NodeSpec, RosNode};
 
 use super::common::names;
+use super::store::{valid_id, StoredArchive, FORMAT};
 
 /// `vsr call` arguments.
 #[derive(Debug, Parser)]
@@ -116,6 +120,102 @@ pub enum CallCommand {
         #[arg(long)]
         terrain: String,
     },
+    /// Store an archive file in the repertoire (replacing a stored archive of the same id).
+    StoreArchive {
+        /// The archive: optim's GridArchive JSON (as `vsr experiment` writes in `archives/`), or
+        /// a file of a repertoire store directory (which also says what it was trained on).
+        #[arg(long)]
+        file: PathBuf,
+        /// Training terrain (needed for a plain archive; a store file gives its own).
+        #[arg(long)]
+        terrain: Option<String>,
+        /// Archive id (default: the store file's id, else the file name without `.json`).
+        #[arg(long)]
+        id: Option<String>,
+        /// Algorithm that built it (default: the store file's, else map-elites).
+        #[arg(long)]
+        algorithm: Option<String>,
+        /// Seed of the run (default: the store file's, else 0).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Evaluations spent (default: the store file's, else 0).
+        #[arg(long)]
+        evaluations: Option<u64>,
+        /// Episode length of its evaluations, s (default: the store file's, else 25, the paper's).
+        #[arg(long = "episode-s")]
+        episode_s: Option<f64>,
+    },
+}
+
+/// What `store-archive` may override in the request built from a file.
+#[derive(Debug, Default, Clone)]
+pub struct StoreOverrides {
+    /// Training terrain.
+    pub terrain: Option<String>,
+    /// Archive id.
+    pub id: Option<String>,
+    /// Algorithm.
+    pub algorithm: Option<String>,
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Evaluations.
+    pub evaluations: Option<u64>,
+    /// Episode length, s.
+    pub episode_s: Option<f64>,
+}
+
+/// Builds the `StoreArchive` request for the archive file `file` whose content is `text`. A
+/// repertoire store file (`format` = [`FORMAT`]) brings its own metadata; a plain GridArchive
+/// JSON is sent as it is, with the metadata from `o`. The archive itself is not checked here:
+/// the repertoire does that and names what is wrong.
+pub fn store_request(
+    file: &Path,
+    text: &str,
+    o: StoreOverrides,
+) -> anyhow::Result<StoreArchiveRequest> {
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| anyhow::anyhow!("{}: not JSON: {e}", file.display()))?;
+    let stem = || {
+        file.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| valid_id(s))
+    };
+    if value.get("format").and_then(|f| f.as_str()) == Some(FORMAT) {
+        let a: StoredArchive = serde_json::from_value(value)
+            .map_err(|e| anyhow::anyhow!("{}: not a store file: {e}", file.display()))?;
+        return Ok(StoreArchiveRequest {
+            id: o.id.unwrap_or(a.id),
+            terrain: o.terrain.unwrap_or(a.terrain),
+            algorithm: o.algorithm.unwrap_or(a.algorithm),
+            seed: o.seed.unwrap_or(a.seed),
+            evaluations: o.evaluations.unwrap_or(a.evaluations),
+            episode_s: o.episode_s.unwrap_or(a.episode_s),
+            archive_json: a.archive.to_json(),
+        });
+    }
+    let Some(terrain) = o.terrain else {
+        anyhow::bail!(
+            "--terrain is needed: {} is a plain archive, which does not say what terrain it was \
+             trained on",
+            file.display()
+        );
+    };
+    let Some(id) = o.id.or_else(stem) else {
+        anyhow::bail!(
+            "--id is needed: the file name of {} is not a valid archive id (letters, digits, \
+             '-', '_', '.')",
+            file.display()
+        );
+    };
+    Ok(StoreArchiveRequest {
+        id,
+        terrain,
+        algorithm: o.algorithm.unwrap_or_else(|| "map-elites".into()),
+        seed: o.seed.unwrap_or(0),
+        evaluations: o.evaluations.unwrap_or(0),
+        episode_s: o.episode_s.unwrap_or(25.0),
+        archive_json: text.to_string(),
+    })
 }
 
 /// Parses comma-separated genes.
@@ -230,15 +330,20 @@ async fn call_main(a: CallArgs, argv: Vec<String>) -> anyhow::Result<()> {
             ParameterValue::String(String::new()),
         )],
     };
-    let (mut rn, _) = RosNode::start(&spec, &argv)?;
     let default = if matches!(a.command, CallCommand::Optimise { .. }) {
         600.0
     } else {
         30.0
     };
     let secs = a.timeout.unwrap_or(default);
-    anyhow::ensure!(secs.is_finite() && secs > 0.0, "--timeout must be positive");
-    let timeout = Duration::from_secs_f64(secs);
+    // Checked before any DDS; try_from: 1e300 is an error, not a panic.
+    let timeout = Duration::try_from_secs_f64(secs)
+        .ok()
+        .filter(|_| secs > 0.0 && secs < 1e9)
+        .ok_or_else(|| {
+            anyhow::anyhow!("--timeout {secs}: must be a positive number of seconds below 1e9")
+        })?;
+    let (mut rn, _) = RosNode::start(&spec, &argv)?;
     let json = a.json;
     match a.command {
         CallCommand::GetGait { terrain } => {
@@ -375,6 +480,34 @@ async fn call_main(a: CallArgs, argv: Vec<String>) -> anyhow::Result<()> {
             let h = r.message.clone();
             report(json, &r, r.ok, &r.message, h)
         }
+        CallCommand::StoreArchive {
+            file,
+            terrain,
+            id,
+            algorithm,
+            seed,
+            evaluations,
+            episode_s,
+        } => {
+            let text = std::fs::read_to_string(&file)
+                .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file.display()))?;
+            let o = StoreOverrides {
+                terrain,
+                id,
+                algorithm,
+                seed,
+                evaluations,
+                episode_s,
+            };
+            let req = store_request(&file, &text, o)?;
+            let r: StoreArchiveResponse =
+                call_one(&mut rn, names::STORE_ARCHIVE, "StoreArchive", req, timeout).await?;
+            let h = format!(
+                "{}: {} elites, best {:.5}, coverage {:.2}",
+                r.message, r.summary.elites, r.summary.best_fitness, r.summary.coverage
+            );
+            report(json, &r, r.ok, &r.message, h)
+        }
         CallCommand::ReportTerrain { terrain } => {
             let publisher = rn.publisher::<TerrainReport>(
                 names::TERRAIN,
@@ -435,5 +568,79 @@ mod tests {
         ));
         assert!(CallArgs::try_parse_from(["vsr call", "evaluate", "--terrain", "flat"]).is_err());
         assert!(CallArgs::try_parse_from(["vsr call", "frobnicate"]).is_err());
+        let a = CallArgs::try_parse_from([
+            "vsr call",
+            "store-archive",
+            "--file",
+            "a.json",
+            "--terrain",
+            "spiky",
+            "--episode-s",
+            "5",
+        ])
+        .expect("parse");
+        assert!(matches!(
+            a.command,
+            CallCommand::StoreArchive {
+                episode_s: Some(5.0),
+                ..
+            }
+        ));
+        assert!(CallArgs::try_parse_from(["vsr call", "store-archive"]).is_err());
+    }
+
+    #[test]
+    fn store_requests_from_files() {
+        let cfg = super::super::engine::eval_config(2.0);
+        let mut a = super::super::engine::new_archive(&cfg).expect("archive");
+        a.add(&[0.5; 5], 1.25, &[0.3, 0.01], 1).expect("add");
+        let plain = a.to_json();
+        let f = Path::new("/x/map-elites__flat__000.json");
+        let o = StoreOverrides {
+            terrain: Some("flat".into()),
+            ..Default::default()
+        };
+        let r = store_request(f, &plain, o.clone()).expect("plain");
+        assert_eq!(
+            (r.id.as_str(), r.terrain.as_str(), r.algorithm.as_str()),
+            ("map-elites__flat__000", "flat", "map-elites")
+        );
+        assert_eq!(
+            (r.episode_s, r.archive_json.as_str()),
+            (25.0, plain.as_str())
+        );
+        let e = store_request(f, &plain, StoreOverrides::default()).unwrap_err();
+        assert!(e.to_string().contains("--terrain is needed"), "{e}");
+        let e = store_request(Path::new("/x/a b.json"), &plain, o.clone()).unwrap_err();
+        assert!(e.to_string().contains("--id is needed"), "{e}");
+        let e = store_request(f, "{ nope", o).unwrap_err();
+        assert!(e.to_string().contains("not JSON"), "{e}");
+        // A store file brings its metadata; flags still win.
+        let stored = StoredArchive {
+            format: FORMAT.into(),
+            id: "flat-cma-es-s4".into(),
+            terrain: "flat".into(),
+            algorithm: "cma-es".into(),
+            seed: 4,
+            evaluations: 20,
+            episode_s: 2.0,
+            created_ns: 1,
+            archive: a.clone(),
+        };
+        let text = serde_json::to_string(&stored).expect("json");
+        let o = StoreOverrides {
+            id: Some("copy".into()),
+            ..Default::default()
+        };
+        let r = store_request(Path::new("/s/whatever.json"), &text, o).expect("store file");
+        assert_eq!(
+            (r.id.as_str(), r.algorithm.as_str(), r.seed, r.evaluations),
+            ("copy", "cma-es", 4, 20)
+        );
+        assert_eq!(r.episode_s, 2.0);
+        assert_eq!(
+            optim::GridArchive::from_json(&r.archive_json).expect("archive"),
+            a
+        );
     }
 }

@@ -6,7 +6,11 @@
 //! without it when it is queued. Batches are evaluated by the sim nodes found on the graph
 //! (`/vsr/sim_*/evaluate`, see [`SimPool`]) or in-process (`in_process:=true`). Progress goes to
 //! `/vsr/optimisation_progress` after every batch; the finished archive is handed to the
-//! repertoire node through `/vsr/repertoire/store_archive`.
+//! repertoire node through `/vsr/repertoire/store_archive` (progress message "storing"), and
+//! only then does the job's last progress message (`done = true`) go out: "done: …" when the
+//! archive is stored, "failed: …" when the job failed or its archive could not be stored. A
+//! failed job is also logged to rosout (at error level when it was queued with `wait = false`,
+//! where nobody else gets the answer).
 //!
 //! Parameters: `in_process` (false), `episode_s` (25), `max_budget` (100000), `queue_limit` (16),
 //! `eval_timeout_s` (5) and `eval_timeout_per_gait_s` (2): a sim node that does not answer a chunk
@@ -257,34 +261,71 @@ fn spread_since(before: &PoolStats, after: &PoolStats) -> String {
     )
 }
 
+/// The job's last progress message: `done`, and the outcome in words. Sent only once the
+/// outcome is final, i.e. after the archive was stored (or could not be), so that `done` never
+/// announces an archive the repertoire does not have.
+fn final_progress(last: &OptimisationProgress, resp: &OptimiseResponse) -> OptimisationProgress {
+    OptimisationProgress {
+        done: true,
+        message: if resp.ok {
+            resp.message.clone()
+        } else {
+            format!("failed: {}", resp.message)
+        },
+        ..last.clone()
+    }
+}
+
 impl Worker {
-    fn publish(
-        &self,
-        id: &str,
-        spec: &OptimSpec,
-        opt: &dyn optim::Optimizer,
-        done: bool,
-        msg: &str,
-    ) {
+    /// Updates `last` from the optimiser and publishes it (not `done`: see [`final_progress`]).
+    fn publish(&self, last: &mut OptimisationProgress, opt: &dyn optim::Optimizer, msg: &str) {
         let a = opt.archive();
-        let p = OptimisationProgress {
-            job_id: id.into(),
-            algorithm: spec.algorithm.name().into(),
-            terrain: spec.terrain_name.clone(),
-            evaluations: opt.evaluations(),
-            budget: u64::from(spec.budget),
-            best_fitness: opt.best().map(|b| b.1).unwrap_or(0.0),
-            qd_score: a.map(|a| a.qd_score(engine::QD_OFFSET)).unwrap_or(0.0),
-            coverage: a.map(|a| a.coverage()).unwrap_or(0.0),
-            done,
-            message: msg.into(),
-        };
+        last.evaluations = opt.evaluations();
+        last.best_fitness = opt.best().map(|b| b.1).unwrap_or(0.0);
+        last.qd_score = a.map(|a| a.qd_score(engine::QD_OFFSET)).unwrap_or(0.0);
+        last.coverage = a.map(|a| a.coverage()).unwrap_or(0.0);
+        last.done = false;
+        last.message = msg.into();
+        self.send(last.clone());
+    }
+
+    fn send(&self, p: OptimisationProgress) {
         if let Err(e) = self.progress.publish(p) {
             tracing::debug!("progress publish: {e:?}");
         }
     }
 
+    /// Runs a job to its end: optimise, store, then the final progress message. A failure is
+    /// logged (rosout and stderr) as well as answered: a job queued with `wait = false` has
+    /// nobody waiting for its answer, so the log and the progress topic are all that is left
+    /// of it — at error level then, at warn level when the caller gets the answer too.
     async fn run(&self, job: &Job) -> OptimiseResponse {
+        let spec = &job.spec;
+        let mut last = OptimisationProgress {
+            job_id: job.id.clone(),
+            algorithm: spec.algorithm.name().into(),
+            terrain: spec.terrain_name.clone(),
+            budget: u64::from(spec.budget),
+            ..Default::default()
+        };
+        let resp = self.optimise_and_store(job, &mut last).await;
+        self.send(final_progress(&last, &resp));
+        if !resp.ok {
+            let msg = format!("job {} failed: {}", job.id, resp.message);
+            if job.reply.is_none() {
+                self.logger.error(format!("{msg} (queued with wait=false)"));
+            } else {
+                self.logger.warn(msg);
+            }
+        }
+        resp
+    }
+
+    async fn optimise_and_store(
+        &self,
+        job: &Job,
+        last: &mut OptimisationProgress,
+    ) -> OptimiseResponse {
         let fail = |m: String| OptimiseResponse {
             ok: false,
             message: m,
@@ -331,22 +372,19 @@ impl Worker {
                 .await
             {
                 Ok(r) => r,
-                Err(m) => {
-                    self.publish(&job.id, spec, opt.as_ref(), true, &m);
-                    return fail(format!("evaluation failed: {m}"));
-                }
+                Err(m) => return fail(format!("evaluation failed: {m}")),
             };
             let told: Vec<optim::Evaluated> = results.iter().map(engine::told).collect();
             if let Err(e) = opt.tell(&told) {
                 return fail(format!("optimiser: {e}"));
             }
-            self.publish(&job.id, spec, opt.as_ref(), false, "");
+            self.publish(last, opt.as_ref(), "");
         }
         let Some(archive) = opt.archive().cloned() else {
             return fail("the optimiser kept no archive".into());
         };
         let evaluations = opt.evaluations();
-        self.publish(&job.id, spec, opt.as_ref(), true, "done");
+        self.publish(last, opt.as_ref(), "storing");
         let spread = spread_since(&before, &self.pool.stats().await);
         self.logger.info(format!(
             "job {}: {} evaluations in {:.1} s, {} elites, best {:.4}; {spread}",
@@ -423,5 +461,38 @@ impl Worker {
                 summary: local,
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_last_progress_message_carries_the_outcome() {
+        let last = OptimisationProgress {
+            job_id: "j".into(),
+            evaluations: 40,
+            budget: 40,
+            best_fitness: 1.5,
+            message: "storing".into(),
+            ..Default::default()
+        };
+        let stored = OptimiseResponse {
+            ok: true,
+            message: "done: 40 evaluations, stored as j".into(),
+            ..Default::default()
+        };
+        let p = final_progress(&last, &stored);
+        assert!(p.done && p.message.starts_with("done: ") && p.evaluations == 40);
+        let refused = OptimiseResponse::failure(
+            "optimised, but the repertoire refused it: archive has no elites".into(),
+        );
+        let p = final_progress(&last, &refused);
+        assert!(p.done && p.best_fitness == 1.5);
+        assert_eq!(
+            p.message,
+            "failed: optimised, but the repertoire refused it: archive has no elites"
+        );
     }
 }

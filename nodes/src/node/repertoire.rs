@@ -35,7 +35,7 @@ use super::common::{
     names, wait_service, Failure, SimPool, StoreArchiveRequest, StoreArchiveResponse,
 };
 use super::engine;
-use super::store::{valid_id, Store, StoredArchive, FORMAT};
+use super::store::{check_archive, valid_id, Store, StoredArchive, FORMAT};
 
 /// The repertoire's state: the store and the transfer cache.
 pub struct Repertoire {
@@ -69,7 +69,8 @@ fn summary_of(a: &StoredArchive) -> vsr_msgs::ArchiveSummary {
     )
 }
 
-/// Builds a first archive through the optimiser when a gait is asked for and the store is empty.
+/// Builds a first archive through the optimiser when a gait is asked for and the store holds no
+/// elite at all (no archives, or only archives without elites: either way nothing to transfer).
 pub struct Bootstrap {
     client: Client<OptimiseRequest, OptimiseResponse>,
     node: Arc<Mutex<Node>>,
@@ -81,10 +82,10 @@ pub struct Bootstrap {
 
 impl Bootstrap {
     /// Runs one optimisation (MAP-Elites, seed 1, batch 20) on `terrain`, unless another request
-    /// filled the store meanwhile.
+    /// stored an elite meanwhile.
     async fn run(&self, state: &Mutex<Repertoire>, terrain: &str) -> Result<(), String> {
         let _one_at_a_time = self.lock.lock().await;
-        if !state.lock().await.store.is_empty() {
+        if state.lock().await.store.elite_count() > 0 {
             return Ok(());
         }
         let ready = wait_service(
@@ -97,7 +98,7 @@ impl Bootstrap {
         .await;
         if !ready {
             return Err(format!(
-                "the store is empty and no optimiser ({}) answered to build a first archive",
+                "the store has no elite and no optimiser ({}) answered to build a first archive",
                 names::OPTIMISE
             ));
         }
@@ -120,8 +121,8 @@ impl Bootstrap {
     }
 }
 
-/// `get_gait`: from the archive for that terrain, the cache, or a transfer; with `boot`, an empty
-/// store is first filled by an optimisation on the requested terrain.
+/// `get_gait`: from the archive for that terrain, the cache, or a transfer; with `boot`, a store
+/// without any elite is first filled by an optimisation on the requested terrain.
 pub async fn get_gait(
     state: &Mutex<Repertoire>,
     pool: &SimPool,
@@ -153,7 +154,8 @@ pub async fn get_gait(
                 archive_id: id.clone(),
             };
         }
-        if st.store.is_empty() {
+        // "No elite at all" (issue 5): archives without elites count as nothing to transfer.
+        if st.store.elite_count() == 0 {
             if let Some(b) = boot {
                 drop(st);
                 if let Err(m) = b.run(state, &name).await {
@@ -162,7 +164,7 @@ pub async fn get_gait(
                 return Box::pin(get_gait(state, pool, None, terrain)).await;
             }
             return GetGaitResponse::failure(format!(
-                "no archive for {name} and no archives at all to transfer from; run an \
+                "no archive for {name} and no stored elite at all to transfer from; run an \
                  optimisation first (vsr call optimise --terrain {name})"
             ));
         }
@@ -250,12 +252,7 @@ pub async fn store_archive(
         let episode_s = engine::check_duration(req.episode_s)?;
         let archive =
             GridArchive::from_json(&req.archive_json).map_err(|e| format!("archive_json: {e}"))?;
-        if archive.descriptor_len() != 2 {
-            return Err(format!(
-                "archive has {} descriptors, expected 2 (squish, wobble)",
-                archive.descriptor_len()
-            ));
-        }
+        check_archive(&archive).map_err(|e| format!("archive_json: {e}"))?;
         let created_ns = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| i64::try_from(d.as_nanos()).unwrap_or(0))
@@ -597,7 +594,34 @@ mod tests {
         let ok = store_archive(&state, req("good", "flat", &json)).await;
         assert!(ok.ok, "{}", ok.message);
         assert_eq!(ok.summary.best_fitness, 1.25);
+        // Archives that parse but that no sim node could evaluate, or that hold nothing.
+        let one = |genome: &[f64], fitness: f64, descriptor: [f64; 2]| {
+            let mut a = engine::new_archive(&cfg).expect("archive");
+            a.add(genome, fitness, &descriptor, 1).expect("add");
+            a.to_json()
+        };
+        let genes7 = one(&[7.0, 0.5, 0.5, 0.5, 0.5], 1.0, [0.3, 0.01]);
+        let short = one(&[0.5], 1.0, [0.3, 0.01]);
+        let long = one(&[0.5; 6], 1.0, [0.3, 0.01]);
+        let negative = one(&[0.5; 5], -0.5, [0.3, 0.01]);
+        let absurd = one(&[0.5; 5], 1e9, [0.3, 0.01]);
+        let neg_wobble = one(&[0.5; 5], 1.0, [0.3, -0.01]);
+        let empty = engine::new_archive(&cfg).expect("archive").to_json();
+        let one_d = optim::GridArchive::new(&[10], &[(0.0, 1.0)], optim::CellRule::Qdpy)
+            .expect("archive")
+            .to_json();
         for (r, needle) in [
+            (
+                req("good", "flat", &genes7),
+                "gene 0 (amplitude) = 7 is outside [0, 1]",
+            ),
+            (req("x", "flat", &short), "expected 5 genes"),
+            (req("x", "flat", &long), "expected 5 genes"),
+            (req("x", "flat", &negative), "fitness -0.5"),
+            (req("x", "flat", &absurd), "fitness 1000000000"),
+            (req("x", "flat", &neg_wobble), "wobble = -0.01 is negative"),
+            (req("x", "flat", &empty), "no elites"),
+            (req("x", "flat", &one_d), "1 descriptors"),
             (req("../evil", "flat", &json), "bad archive id"),
             (req("x", "lava", &json), "lava"),
             (req("x", "flat", "{ nope"), "archive_json"),
@@ -621,8 +645,10 @@ mod tests {
         }
         let l = list_archives(&state).await;
         assert_eq!(l.archives.len(), 1);
+        // "good" was not replaced by the refused archive of the same id.
         let g = get_archive(&state, "good").await;
         assert!(g.ok && g.elites.len() == 1 && g.elites[0].fitness == 1.25);
+        assert_eq!(g.elites[0].gait.genes, vec![0.5; 5]);
         assert!(!get_archive(&state, "x").await.ok);
         let files = std::fs::read_dir(&dir).expect("dir").count();
         assert_eq!(files, 1, "only the good archive is on disk");

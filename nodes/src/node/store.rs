@@ -36,6 +36,100 @@ pub struct StoredArchive {
     pub archive: GridArchive,
 }
 
+/// Why an archive is not fit for the store. Everything that reads the store trusts these: a
+/// transfer sends every stored genome to the sim nodes, whose `evaluate` refuses the whole batch
+/// for one bad genome, so one such archive would break every later transfer.
+#[derive(Debug, thiserror::Error)]
+pub enum InvalidArchive {
+    /// Not the (squish, wobble) descriptor space of the paper.
+    #[error("archive has {0} descriptors, expected 2 (squish, wobble)")]
+    Descriptors(usize),
+    /// No elite: nothing to serve or transfer, and a store holding only such archives would look
+    /// non-empty to the bootstrap.
+    #[error("archive has no elites: there is no gait in it to serve or transfer")]
+    Empty,
+    /// A genome the sim nodes would refuse (wrong gene count, a gene outside [0, 1], NaN).
+    #[error("elite {elite} (cell {cell}): {source} (the biped's genome)")]
+    Genome {
+        /// Position of the elite in the archive.
+        elite: usize,
+        /// Its cell.
+        cell: usize,
+        /// What is wrong with its genes.
+        source: sim_core::GenomeError,
+    },
+    /// A fitness no evaluation can produce.
+    #[error(
+        "elite {elite} (cell {cell}): fitness {value} is not a speed |ΔX|/T in [0, {max}] m/s"
+    )]
+    Fitness {
+        /// Position of the elite in the archive.
+        elite: usize,
+        /// Its cell.
+        cell: usize,
+        /// The fitness.
+        value: f64,
+        /// The simulator's body speed limit, m/s.
+        max: f64,
+    },
+    /// A negative descriptor (both are variances).
+    #[error("elite {elite} (cell {cell}): {name} = {value} is negative (it is a variance)")]
+    Descriptor {
+        /// Position of the elite in the archive.
+        elite: usize,
+        /// Its cell.
+        cell: usize,
+        /// `squish` or `wobble`.
+        name: &'static str,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// Checks that `a` can be stored and served: 2 descriptors, at least one elite, and every elite
+/// with a genome the evaluation accepts (the biped of [`sim_core::EvalConfig`]'s default shape:
+/// 5 genes in [0, 1]), a fitness in [0, the simulator's body speed limit] (no evaluation returns
+/// a faster robot: it fails instead) and non-negative descriptors. `GridArchive::from_json`
+/// already guarantees finite numbers and consistent cells.
+pub fn check_archive(a: &GridArchive) -> Result<(), InvalidArchive> {
+    if a.descriptor_len() != 2 {
+        return Err(InvalidArchive::Descriptors(a.descriptor_len()));
+    }
+    if a.is_empty() {
+        return Err(InvalidArchive::Empty);
+    }
+    let cfg = sim_core::EvalConfig::default();
+    let max = cfg.preset.max_body_speed_mps;
+    for (i, e) in a.elites().enumerate() {
+        if let Err(source) = sim_core::Genome::new(e.genome.clone(), &cfg.shape) {
+            return Err(InvalidArchive::Genome {
+                elite: i,
+                cell: e.cell,
+                source,
+            });
+        }
+        if !(0.0..=max).contains(&e.fitness) {
+            return Err(InvalidArchive::Fitness {
+                elite: i,
+                cell: e.cell,
+                value: e.fitness,
+                max,
+            });
+        }
+        for (name, &value) in ["squish", "wobble"].into_iter().zip(&e.descriptor) {
+            if value < 0.0 {
+                return Err(InvalidArchive::Descriptor {
+                    elite: i,
+                    cell: e.cell,
+                    name,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Store errors.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
@@ -54,6 +148,15 @@ pub enum StoreError {
         path: PathBuf,
         /// Why.
         reason: String,
+    },
+    /// A well-formed file whose archive cannot be served (skipped on load, so that the rest of
+    /// the store keeps working).
+    #[error("{path}: unusable archive: {source}")]
+    Invalid {
+        /// File.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: InvalidArchive,
     },
     /// An id that cannot be a file name.
     #[error("bad archive id {0:?} (letters, digits, '-', '_', '.' only)")]
@@ -176,6 +279,10 @@ impl Store {
                 reason: format!("id {:?} does not match the file name", a.id),
             });
         }
+        check_archive(&a.archive).map_err(|source| StoreError::Invalid {
+            path: p.to_path_buf(),
+            source,
+        })?;
         Ok(a)
     }
 
@@ -184,12 +291,18 @@ impl Store {
         &self.dir
     }
 
-    /// Stores (or replaces) an archive: file first, then memory, so a failed write changes nothing.
+    /// Stores (or replaces) an archive: checked ([`check_archive`]), then the file, then memory,
+    /// so a refused archive or a failed write changes nothing.
     pub fn put(&mut self, a: StoredArchive) -> Result<(), StoreError> {
         if !valid_id(&a.id) {
             return Err(StoreError::BadId(a.id));
         }
         let path = self.dir.join(format!("{}.json", a.id));
+        // The same rule as on load: what is stored must come back, and must be servable.
+        check_archive(&a.archive).map_err(|source| StoreError::Invalid {
+            path: path.clone(),
+            source,
+        })?;
         let json = serde_json::to_vec_pretty(&a).map_err(|e| StoreError::Corrupt {
             path: path.clone(),
             reason: e.to_string(),
@@ -217,6 +330,12 @@ impl Store {
     /// True if there are none.
     pub fn is_empty(&self) -> bool {
         self.archives.is_empty()
+    }
+
+    /// Elites over every archive. What `get_gait` can transfer from and what the bootstrap asks
+    /// about: a store of archives without elites has nothing to offer, like an empty one.
+    pub fn elite_count(&self) -> usize {
+        self.archives.values().map(|a| a.archive.len()).sum()
     }
 
     /// The best elite over every archive trained on `terrain` (ties: the first archive by id).
@@ -279,6 +398,73 @@ mod tests {
         assert_eq!((a.id.as_str(), e.fitness), ("b", 2.0));
         assert!(s2.best_for("valley").is_none());
         assert_eq!(s2.get("c"), s.get("c"));
+        fs::remove_dir_all(&dir).ok();
+    }
+
+    /// An archive file with bad genes, a bad fitness or no elites (written by an older build, or
+    /// by hand) is skipped on load with the reason, and the good ones are still served.
+    #[test]
+    fn unusable_archive_files_are_skipped_on_load() {
+        let dir = std::env::temp_dir().join(format!("vsr-store-invalid-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        let (mut s, _) = Store::open(&dir).expect("open");
+        s.put(stored("good", "flat", 1.0)).expect("put");
+        let write = |id: &str, genome: &[f64], fit: f64, empty: bool| {
+            let mut g = GridArchive::new(&[2, 2], &[(0.0, 1.0), (0.0, 1.0)], optim::CellRule::Qdpy)
+                .expect("archive");
+            if !empty {
+                g.add(genome, fit, &[0.2, 0.2], 1).expect("add");
+            }
+            let a = StoredArchive {
+                id: id.into(),
+                archive: g,
+                ..stored(id, "flat", fit)
+            };
+            // Bypass put (which refuses these) to stand for a file from elsewhere.
+            let json = serde_json::to_vec(&a).expect("json");
+            fs::write(dir.join(format!("{id}.json")), json).expect("write");
+        };
+        write("genes7", &[7.0, 0.5, 0.5, 0.5, 0.5], 1.0, false);
+        write("short", &[0.5], 1.0, false);
+        write("fast", &[0.5; 5], 1e6, false);
+        write("negative", &[0.5; 5], -1.0, false);
+        write("empty", &[], 0.0, true);
+        let (s2, bad) = Store::open(&dir).expect("reopen");
+        assert_eq!(
+            s2.all().map(|a| a.id.as_str()).collect::<Vec<_>>(),
+            ["good"]
+        );
+        assert_eq!(s2.elite_count(), 1);
+        let reasons: Vec<String> = bad.iter().map(|e| e.to_string()).collect();
+        assert_eq!(reasons.len(), 5, "{reasons:?}");
+        for (file, needle) in [
+            ("genes7.json", "gene 0"),
+            ("short.json", "expected 5 genes"),
+            ("fast.json", "fitness 1000000"),
+            ("negative.json", "fitness -1"),
+            ("empty.json", "no elites"),
+        ] {
+            assert!(
+                reasons
+                    .iter()
+                    .any(|r| r.contains(file) && r.contains(needle)),
+                "{file}: {needle:?} not in {reasons:?}"
+            );
+        }
+        // put refuses the same archives and leaves the store as it was.
+        let mut s3 = s2;
+        let mut bad_genes = stored("x", "flat", 1.0);
+        bad_genes.archive =
+            GridArchive::new(&[2, 2], &[(0.0, 1.0), (0.0, 1.0)], optim::CellRule::Qdpy)
+                .expect("archive");
+        assert!(matches!(
+            s3.put(bad_genes),
+            Err(StoreError::Invalid {
+                source: InvalidArchive::Empty,
+                ..
+            })
+        ));
+        assert!(!dir.join("x.json").exists() && s3.get("x").is_none());
         fs::remove_dir_all(&dir).ok();
     }
 
