@@ -72,7 +72,10 @@ enum NodeKind {
 }
 
 fn main() {
-    let args = Cli::parse();
+    let args = match Cli::try_parse() {
+        Ok(args) => args,
+        Err(e) => usage_error(e),
+    };
     let result = match &args.command {
         Command::Eval(a) => cli::eval::run(a),
         Command::Terrains { json } => cli::terrains::run(*json),
@@ -106,4 +109,39 @@ fn main() {
 
 fn report(e: &CliError) {
     eprintln!("error: {e}");
+}
+
+/// A command-line parse failure. `--help` and `--version` (and a bare `vsr`, which shows the
+/// help) keep clap's full text and exit code; every usage error is one line on stderr and exit
+/// code 2, like the commands' own input errors.
+fn usage_error(e: clap::Error) -> ! {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp
+        | ErrorKind::DisplayVersion
+        | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+        _ => {
+            eprintln!("{}", one_line(&e.render().to_string()));
+            std::process::exit(2);
+        }
+    }
+}
+
+/// clap's first line (`error: …`) plus any `tip:` it gives, on one line; the usage and the
+/// "For more information, try '--help'" lines are dropped.
+fn one_line(rendered: &str) -> String {
+    let mut lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty());
+    let mut out = lines
+        .next()
+        .unwrap_or("error: invalid arguments")
+        .to_string();
+    if !out.starts_with("error:") {
+        out.insert_str(0, "error: ");
+    }
+    for tip in lines.filter(|l| l.starts_with("tip:")) {
+        out.push_str(" (");
+        out.push_str(tip);
+        out.push(')');
+    }
+    out
 }

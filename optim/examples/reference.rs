@@ -71,7 +71,11 @@ fn cmaes_runs(r: &Value) -> Value {
         for n in [5usize, 10] {
             for lam in [Some(20usize), None] {
                 let t = Instant::now();
-                let runs: Vec<_> = (1..=10).map(|s| cma_protocol(func, n, lam, s)).collect();
+                let runs: Vec<_> = (1..=10)
+                    .map(|s| {
+                        cma_protocol(func, n, lam, s).expect("the reference settings are valid")
+                    })
+                    .collect();
                 let secs = t.elapsed().as_secs_f64();
                 let ev: Vec<f64> = runs
                     .iter()
@@ -272,7 +276,10 @@ fn qd(r: &Value) -> Value {
         for bins in [10usize, 100] {
             let t = Instant::now();
             let runs: Vec<_> = (1..=10)
-                .map(|s| qd_arm_protocol(algo, bins, s, &[2000, 20000]))
+                .map(|s| {
+                    qd_arm_protocol(algo, bins, s, &[2000, 20000])
+                        .expect("the reference settings are valid")
+                })
                 .collect();
             let secs = t.elapsed().as_secs_f64();
             for (k, evals) in [2000u64, 20000].into_iter().enumerate() {

@@ -425,16 +425,15 @@ impl GridArchive {
         out
     }
 
-    /// Offer a candidate. It enters an empty cell or replaces an elite of strictly lower
-    /// fitness. Errors (archive unchanged) on NaN/infinite fitness, wrong descriptor or genome
-    /// length, or non-finite descriptor/genome components.
-    pub fn add(
-        &mut self,
+    /// The checks of [`GridArchive::add`] without inserting: `Ok(cell)` if `add` would accept
+    /// this candidate (the cell it maps to), else the error `add` would return. Lets a caller
+    /// validate a whole batch before changing anything.
+    pub fn check(
+        &self,
         genome: &[f64],
         fitness: f64,
         descriptor: &[f64],
-        evaluation: u64,
-    ) -> Result<AddOutcome, ArchiveError> {
+    ) -> Result<usize, ArchiveError> {
         if genome.is_empty() {
             return Err(ArchiveError::EmptyGenome);
         }
@@ -452,7 +451,20 @@ impl GridArchive {
         if let Some(index) = genome.iter().position(|x| !x.is_finite()) {
             return Err(ArchiveError::NonFiniteGenome { index });
         }
-        let cell = self.cell_of(descriptor)?;
+        self.cell_of(descriptor)
+    }
+
+    /// Offer a candidate. It enters an empty cell or replaces an elite of strictly lower
+    /// fitness. Errors (archive unchanged) on NaN/infinite fitness, wrong descriptor or genome
+    /// length, or non-finite descriptor/genome components ([`GridArchive::check`]).
+    pub fn add(
+        &mut self,
+        genome: &[f64],
+        fitness: f64,
+        descriptor: &[f64],
+        evaluation: u64,
+    ) -> Result<AddOutcome, ArchiveError> {
+        let cell = self.check(genome, fitness, descriptor)?;
         self.genome_len = Some(genome.len());
         if self.reject_duplicates && self.genomes.contains(&genome_key(genome)) {
             return Ok(AddOutcome::Duplicate { cell });

@@ -505,13 +505,20 @@ impl Optimizer for CmaMe {
                 }
             }
         }
-        let xs = self.pending.take().expect("checked above");
+        // Check the whole batch against the archive before changing anything (without bounds a
+        // diverged emitter can sample ±∞): a typed error, the state unchanged, and every `add`
+        // below succeeds.
+        for (x, r) in pending.iter().zip(results) {
+            self.archive.check(x, r.fitness, &r.descriptor)?;
+        }
+        let Some(xs) = self.pending.take() else {
+            return Err(OptimError::TellWithoutAsk);
+        };
         for (x, r) in xs.iter().zip(results) {
             self.evaluations += 1;
             let out = self
                 .archive
-                .add(x, r.fitness, &r.descriptor, self.evaluations)
-                .expect("validated input cannot fail");
+                .add(x, r.fitness, &r.descriptor, self.evaluations)?;
             debug_assert!(
                 !matches!(out, AddOutcome::Duplicate { .. }) || self.archive.rejects_duplicates()
             );

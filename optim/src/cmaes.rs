@@ -544,6 +544,11 @@ impl CmaEs {
     pub fn sigma(&self) -> f64 {
         self.st.sigma
     }
+    /// Current covariance matrix C of the current (re)start, `n × n` row-major (read-only; the
+    /// sampling distribution is N(mean, σ² C)).
+    pub fn covariance(&self) -> &[f64] {
+        &self.st.c
+    }
     /// Generations of the current (re)start.
     pub fn generation(&self) -> u64 {
         self.st.generation
@@ -725,14 +730,23 @@ impl Optimizer for CmaEs {
         let pending = self.pending.as_ref().ok_or(OptimError::TellWithoutAsk)?;
         let desc_len = self.archive.as_ref().map(|a| a.descriptor_len());
         validate_results(results, pending.len(), desc_len)?;
-        let xs = self.pending.take().expect("checked above");
+        // Check the whole batch against the attached archive before changing anything (without
+        // bounds a diverged distribution can sample ±∞): a typed error, the state unchanged, and
+        // every `add` below succeeds.
+        if let Some(a) = &self.archive {
+            for (x, r) in pending.iter().zip(results) {
+                a.check(x, r.fitness, &r.descriptor)?;
+            }
+        }
+        let Some(xs) = self.pending.take() else {
+            return Err(OptimError::TellWithoutAsk);
+        };
         let n = self.cfg.n;
         let lambda = xs.len();
         // archive and best-so-far (caller's sense)
         for (i, (x, r)) in xs.iter().zip(results).enumerate() {
             if let Some(a) = self.archive.as_mut() {
-                a.add(x, r.fitness, &r.descriptor, self.evaluations + i as u64 + 1)
-                    .expect("validated input cannot fail");
+                a.add(x, r.fitness, &r.descriptor, self.evaluations + i as u64 + 1)?;
             }
             let better = match &self.best {
                 None => true,

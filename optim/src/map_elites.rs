@@ -281,14 +281,21 @@ impl Optimizer for MapElites {
     fn tell(&mut self, results: &[Evaluated]) -> Result<(), OptimError> {
         let pending = self.pending.as_ref().ok_or(OptimError::TellWithoutAsk)?;
         validate_results(results, pending.len(), Some(self.archive.descriptor_len()))?;
-        let pending = self.pending.take().expect("checked above");
+        // Check the whole batch against the archive before changing anything, so a bad entry
+        // (e.g. a non-finite gene bred from an elite outside the box) is a typed error and the
+        // state stays as it was; after this every `add` below succeeds.
+        for (g, r) in pending.iter().zip(results) {
+            self.archive.check(g, r.fitness, &r.descriptor)?;
+        }
+        let Some(pending) = self.pending.take() else {
+            return Err(OptimError::TellWithoutAsk);
+        };
         let mut added = 0;
         for (g, r) in pending.iter().zip(results) {
             self.evaluations += 1;
             let out = self
                 .archive
-                .add(g, r.fitness, &r.descriptor, self.evaluations)
-                .expect("validated input cannot fail");
+                .add(g, r.fitness, &r.descriptor, self.evaluations)?;
             added += out.is_added() as usize;
             if self.best.as_ref().is_none_or(|(_, f)| r.fitness > *f) {
                 self.best = Some((g.clone(), r.fitness));

@@ -148,7 +148,8 @@ pub(crate) fn validate_results(
 /// Largest batch (or population) any optimiser accepts, a guard against absurd allocations.
 pub const MAX_BATCH: usize = 1 << 24;
 
-/// Validate a box `[(lo, hi)]` of dimension `n`.
+/// Validate a box `[(lo, hi)]` of dimension `n`: finite `lo < hi` whose width `hi - lo` is also
+/// finite (a box like `(-1e308, 1e308)` would make uniform draws and mutations overflow to ±∞).
 pub(crate) fn validate_box(
     field: &'static str,
     bounds: &[(f64, f64)],
@@ -165,6 +166,12 @@ pub(crate) fn validate_box(
             return Err(OptimError::InvalidConfig {
                 field,
                 reason: format!("gene {i}: need finite lo < hi, got ({lo}, {hi})"),
+            });
+        }
+        if !(hi - lo).is_finite() {
+            return Err(OptimError::InvalidConfig {
+                field,
+                reason: format!("gene {i}: the width hi - lo of ({lo}, {hi}) overflows"),
             });
         }
     }

@@ -1,12 +1,28 @@
 //! The comparison protocols of OPTIM-REFERENCE (run_cma.py, run_qd.py), shared by the tests,
 //! the `reference` example and the benchmarks, so every figure can be re-measured.
 
+use thiserror::Error;
+
 use crate::archive::{ArchiveStats, CellRule, GridArchive};
 use crate::benchmarks::{arm, rastrigin, rosenbrock, sphere, ARM_BOUNDS};
 use crate::cma_me::{CmaMe, CmaMeConfig};
 use crate::cmaes::{CmaEs, CmaEsConfig, Termination};
 use crate::map_elites::{MapElites, MapElitesConfig, Variation};
-use crate::optimizer::{Evaluated, Optimizer};
+use crate::optimizer::{Evaluated, OptimError, Optimizer};
+
+/// Why a protocol could not run.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ProtocolError {
+    /// [`cma_protocol`] was given a function name it does not know.
+    #[error("unknown benchmark function '{0}' (known: sphere, rosenbrock, rastrigin)")]
+    UnknownFunction(String),
+    /// [`qd_arm_protocol`] was given no checkpoint (the last one is the budget).
+    #[error("at least one checkpoint is needed (the last one is the budget)")]
+    NoCheckpoints,
+    /// The optimiser rejected the configuration or a batch (e.g. `n = 0`, zero bins).
+    #[error(transparent)]
+    Optim(#[from] OptimError),
+}
 
 /// Outcome of one CMA-ES protocol run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,12 +40,20 @@ pub struct CmaRun {
 /// run_cma.py: minimise `func` ("sphere", "rosenbrock", "rastrigin") in `n` dimensions from
 /// `x0 = 3·1`, `σ0 = 2`, λ0 = `lambda` (None = default), IPOP up to 9 restarts with λ doubled,
 /// 2e5 evaluations in total, success when the best f < 1e-8.
-pub fn cma_protocol(func: &str, n: usize, lambda: Option<usize>, seed: u64) -> CmaRun {
+///
+/// Errors on an unknown `func` ([`ProtocolError::UnknownFunction`]) or a configuration CMA-ES
+/// rejects (`n = 0`, `lambda = Some(1)`, …).
+pub fn cma_protocol(
+    func: &str,
+    n: usize,
+    lambda: Option<usize>,
+    seed: u64,
+) -> Result<CmaRun, ProtocolError> {
     let fun: fn(&[f64]) -> f64 = match func {
         "sphere" => sphere,
         "rosenbrock" => rosenbrock,
         "rastrigin" => rastrigin,
-        _ => panic!("unknown function {func}"),
+        _ => return Err(ProtocolError::UnknownFunction(func.to_string())),
     };
     let cfg = CmaEsConfig {
         lambda,
@@ -40,19 +64,19 @@ pub fn cma_protocol(func: &str, n: usize, lambda: Option<usize>, seed: u64) -> C
         },
         ..CmaEsConfig::new(vec![3.0; n], 2.0, 200_000)
     };
-    let mut es = CmaEs::new(cfg, seed).expect("valid config");
+    let mut es = CmaEs::new(cfg, seed)?;
     while !es.is_done() {
-        let xs = es.ask().expect("not done");
+        let xs = es.ask()?;
         let rs: Vec<Evaluated> = xs.iter().map(|x| Evaluated::new(fun(x), vec![])).collect();
-        es.tell(&rs).expect("valid results");
+        es.tell(&rs)?;
     }
     let best = es.best().map_or(f64::INFINITY, |b| b.1);
-    CmaRun {
+    Ok(CmaRun {
         success: best < 1e-8,
         evals: es.evaluations(),
         restarts: es.restarts(),
         best,
-    }
+    })
 }
 
 /// Which QD algorithm [`qd_arm_protocol`] runs (OPTIM-REFERENCE §4.5).
@@ -69,20 +93,23 @@ pub enum QdAlgo {
 /// run_qd.py on ARM-5: `bins × bins` grid, batch 20, stats at each of `checkpoints`
 /// (evaluation counts, ascending; the last is the budget). The archive uses the cell rule of
 /// the library being mirrored: qdpy's for [`QdAlgo::QdpyMe`], pyribs' (ε = 1e-6) otherwise.
+///
+/// Errors on no checkpoints ([`ProtocolError::NoCheckpoints`]) or a grid or budget the
+/// optimiser rejects (`bins = 0`, a last checkpoint of 0).
 pub fn qd_arm_protocol(
     algo: QdAlgo,
     bins: usize,
     seed: u64,
     checkpoints: &[u64],
-) -> Vec<ArchiveStats> {
+) -> Result<Vec<ArchiveStats>, ProtocolError> {
     let n = 5;
-    let budget = *checkpoints.last().expect("at least one checkpoint");
+    let budget = *checkpoints.last().ok_or(ProtocolError::NoCheckpoints)?;
     let rule = if algo == QdAlgo::QdpyMe {
         CellRule::Qdpy
     } else {
         CellRule::Pyribs
     };
-    let archive = GridArchive::new(&[bins, bins], &ARM_BOUNDS, rule).expect("valid grid");
+    let archive = GridArchive::new(&[bins, bins], &ARM_BOUNDS, rule).map_err(OptimError::from)?;
     let mut opt: Box<dyn Optimizer> = match algo {
         QdAlgo::QdpyMe | QdAlgo::GaussianMe => {
             let variation = if algo == QdAlgo::QdpyMe {
@@ -96,17 +123,17 @@ pub fn qd_arm_protocol(
                 budget,
                 variation,
             };
-            Box::new(MapElites::new(cfg, archive, seed).expect("valid config"))
+            Box::new(MapElites::new(cfg, archive, seed)?)
         }
         QdAlgo::CmaMe => {
             let cfg = CmaMeConfig::pyribs_default(vec![(0.0, 1.0); n], 0.1, budget);
-            Box::new(CmaMe::new(cfg, archive, seed).expect("valid config"))
+            Box::new(CmaMe::new(cfg, archive, seed)?)
         }
     };
     let mut out = Vec::new();
     let mut next = 0;
     while !opt.is_done() {
-        let xs = opt.ask().expect("not done");
+        let xs = opt.ask()?;
         let rs: Vec<Evaluated> = xs
             .iter()
             .map(|x| {
@@ -114,13 +141,16 @@ pub fn qd_arm_protocol(
                 Evaluated::new(f, d.to_vec())
             })
             .collect();
-        opt.tell(&rs).expect("valid results");
+        opt.tell(&rs)?;
         while next < checkpoints.len() && opt.evaluations() >= checkpoints[next] {
-            out.push(opt.archive().expect("QD algorithm").stats(0.0));
+            // MapElites and CmaMe always have an archive
+            if let Some(a) = opt.archive() {
+                out.push(a.stats(0.0));
+            }
             next += 1;
         }
     }
-    out
+    Ok(out)
 }
 
 /// Outcome of one run of the paper's CMA-ES baseline on ARM-5 ([`cma_arm_protocol`]).

@@ -9,7 +9,7 @@ use optim::{
 
 fn medians(func: &str, n: usize) -> (usize, f64) {
     let runs: Vec<_> = (1..=10)
-        .map(|s| cma_protocol(func, n, Some(20), s))
+        .map(|s| cma_protocol(func, n, Some(20), s).unwrap())
         .collect();
     let ev: Vec<f64> = runs
         .iter()
@@ -40,7 +40,7 @@ fn sphere_and_rosenbrock_within_115_percent_of_pycma() {
 fn rastrigin_solved_with_ipop() {
     for n in [5, 10] {
         let runs: Vec<_> = (1..=10)
-            .map(|s| cma_protocol("rastrigin", n, Some(20), s))
+            .map(|s| cma_protocol("rastrigin", n, Some(20), s).unwrap())
             .collect();
         let succ = runs.iter().filter(|r| r.success).count();
         assert_eq!(succ, 10, "rastrigin-{n}: {succ}/10 solved");

@@ -246,16 +246,69 @@ fn tell_errors_leave_state_unchanged<O: Optimizer + Clone + PartialEqState>(mut 
     assert_eq!(opt.ask().unwrap(), batch);
     opt.tell(&ok_results(k)).unwrap();
     assert_eq!(opt.evaluations(), k as u64);
+    // The failed tells changed nothing that is not visible through accessors either (RNG,
+    // evolution paths, emitters): a twin that never saw them tells the same results, ends in
+    // the same state and asks the same next batch.
+    let mut twin = before;
+    twin.tell(&ok_results(k)).unwrap();
+    assert!(opt.same_state(&twin));
+    assert_eq!(opt.ask().unwrap(), twin.ask().unwrap());
+}
+
+#[test]
+fn same_state_sees_the_cma_es_distribution() {
+    // The check above must be able to fail: one successful tell moves mean, σ and C.
+    let c = CmaEsConfig {
+        lambda: Some(20),
+        ..CmaEsConfig::new(vec![0.0; 3], 1.0, 100)
+    };
+    let mut es = CmaEs::new(c, 1).unwrap();
+    let fresh = es.clone();
+    assert!(es.same_state(&fresh));
+    let xs = es.ask().unwrap();
+    let rs: Vec<Evaluated> = xs
+        .iter()
+        .map(|x| Evaluated::new(x.iter().map(|v| v * v).sum(), vec![]))
+        .collect();
+    es.tell(&rs).unwrap();
+    assert_eq!(es.covariance().len(), 9);
+    assert_ne!(es.mean(), fresh.mean());
+    assert_ne!(es.sigma(), fresh.sigma());
+    assert_ne!(es.covariance(), fresh.covariance());
+    assert!(!es.same_state(&fresh));
 }
 
 trait PartialEqState {
     fn same_state(&self, other: &Self) -> bool;
 }
-impl<T: Optimizer> PartialEqState for T {
+
+/// What every optimiser exposes: evaluations, best-so-far and the archive.
+fn same_common<T: Optimizer>(a: &T, b: &T) -> bool {
+    a.evaluations() == b.evaluations() && a.best() == b.best() && a.archive() == b.archive()
+}
+
+impl PartialEqState for MapElites {
     fn same_state(&self, other: &Self) -> bool {
-        self.evaluations() == other.evaluations()
-            && self.best() == other.best()
-            && self.archive() == other.archive()
+        same_common(self, other) && self.last_added() == other.last_added()
+    }
+}
+
+impl PartialEqState for CmaMe {
+    fn same_state(&self, other: &Self) -> bool {
+        same_common(self, other) && self.restarts() == other.restarts()
+    }
+}
+
+/// CMA-ES also compares its search distribution, bit for bit: mean, σ, C, and the generation.
+impl PartialEqState for CmaEs {
+    fn same_state(&self, other: &Self) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        same_common(self, other)
+            && bits(self.mean()) == bits(other.mean())
+            && self.sigma().to_bits() == other.sigma().to_bits()
+            && bits(self.covariance()) == bits(other.covariance())
+            && self.generation() == other.generation()
+            && self.restarts() == other.restarts()
     }
 }
 
@@ -288,4 +341,143 @@ fn ask_after_budget_is_an_error_and_last_batch_is_shortened() {
     me.tell(&ok_results(10)).unwrap();
     assert!(me.is_done());
     assert_eq!(me.ask(), Err(OptimError::Done));
+}
+
+#[test]
+fn bounds_whose_width_overflows_are_rejected() {
+    // (-1e308, 1e308) is finite with lo < hi, but hi - lo = +inf: uniform draws would be ±inf.
+    let wide = vec![(-1e308, 1e308); 3];
+    let is_bounds_error = |r: Result<(), OptimError>| matches!(r, Err(OptimError::InvalidConfig { field: "bounds", reason }) if reason.contains("overflows"));
+    let me = MapElitesConfig {
+        bounds: wide.clone(),
+        ..MapElitesConfig::paper(3)
+    };
+    assert!(is_bounds_error(me.validate()));
+    assert!(is_bounds_error(MapElites::new(me, grid(), 1).map(|_| ())));
+    let es = CmaEsConfig {
+        bounds: Some(wide.clone()),
+        ..CmaEsConfig::new(vec![0.0; 3], 1.0, 100)
+    };
+    assert!(is_bounds_error(CmaEs::new(es, 1).map(|_| ())));
+    let cm = CmaMeConfig {
+        x0: vec![0.0; 3],
+        ..CmaMeConfig::pyribs_default(wide, 0.1, 100)
+    };
+    assert!(is_bounds_error(CmaMe::new(cm, grid(), 1).map(|_| ())));
+    // the widest box that still has a finite width is fine
+    let ok = MapElitesConfig {
+        bounds: vec![(-8e307, 8e307); 3],
+        ..MapElitesConfig::paper(3)
+    };
+    let mut m = MapElites::new(ok, grid(), 1).unwrap();
+    let b = m.ask().unwrap();
+    assert!(b.iter().flatten().all(|g| g.is_finite()));
+    m.tell(&ok_results(b.len())).unwrap();
+}
+
+fn non_finite(batch: &[Vec<f64>]) -> bool {
+    batch.iter().flatten().any(|g| !g.is_finite())
+}
+
+/// A batch bit for bit (NaN == NaN).
+fn bits(batch: &[Vec<f64>]) -> Vec<Vec<u64>> {
+    batch
+        .iter()
+        .map(|g| g.iter().map(|x| x.to_bits()).collect())
+        .collect()
+}
+
+/// A batch holding a non-finite genome is a typed error at `tell()`, the state unchanged, and
+/// telling it again gives the same error (no panic anywhere).
+fn non_finite_genomes_are_a_typed_error<O: Optimizer + Clone + PartialEqState>(mut opt: O) {
+    let batch = opt.ask().unwrap();
+    assert!(
+        non_finite(&batch),
+        "the setting must produce a non-finite gene"
+    );
+    let before = opt.clone();
+    for _ in 0..2 {
+        assert!(matches!(
+            opt.tell(&ok_results(batch.len())),
+            Err(OptimError::Archive(ArchiveError::NonFiniteGenome { .. }))
+        ));
+        assert!(opt.same_state(&before));
+        assert_eq!(bits(&opt.ask().unwrap()), bits(&batch));
+    }
+}
+
+#[test]
+fn non_finite_samples_never_panic_in_tell() {
+    // MAP-Elites resumed on an archive whose elite lies outside the box: with a non-integer η
+    // the bounded polynomial mutation takes a fractional power of a negative number (NaN).
+    let mut a = grid();
+    a.add(&[2.0, 2.0, 2.0], 0.5, &[0.5, 0.5], 1).unwrap();
+    let cfg = MapElitesConfig {
+        variation: Variation::Qdpy {
+            init_pb: 0.0,
+            mut_pb: 1.0,
+            eta: 0.5,
+        },
+        ..MapElitesConfig::paper(3)
+    };
+    non_finite_genomes_are_a_typed_error(MapElites::new(cfg, a, 1).unwrap());
+
+    // CMA-ES without bounds, with an attached archive, whose samples overflow.
+    let c = CmaEsConfig {
+        lambda: Some(20),
+        ..CmaEsConfig::new(vec![f64::MAX; 3], f64::MAX, 100)
+    };
+    let es = CmaEs::new(c, 1).unwrap().with_archive(grid()).unwrap();
+    non_finite_genomes_are_a_typed_error(es);
+
+    // CMA-ME without bounds, likewise.
+    let m = CmaMeConfig {
+        bounds: None,
+        x0: vec![f64::MAX; 3],
+        sigma0: f64::MAX,
+        ..CmaMeConfig::pyribs_default(vec![(0.0, 1.0); 3], 0.1, 100)
+    };
+    non_finite_genomes_are_a_typed_error(CmaMe::new(m, grid(), 1).unwrap());
+}
+
+#[test]
+fn protocols_return_typed_errors() {
+    use optim::protocols::{cma_protocol, qd_arm_protocol, ProtocolError, QdAlgo};
+    assert_eq!(
+        cma_protocol("ackley", 5, Some(20), 1),
+        Err(ProtocolError::UnknownFunction("ackley".into()))
+    );
+    assert!(matches!(
+        cma_protocol("sphere", 0, Some(20), 1),
+        Err(ProtocolError::Optim(OptimError::InvalidConfig { .. }))
+    ));
+    assert!(matches!(
+        cma_protocol("sphere", 2, Some(1), 1),
+        Err(ProtocolError::Optim(OptimError::InvalidConfig {
+            field: "lambda",
+            ..
+        }))
+    ));
+    assert!(cma_protocol("sphere", 2, Some(20), 1).unwrap().success);
+    assert_eq!(
+        qd_arm_protocol(QdAlgo::QdpyMe, 10, 1, &[]),
+        Err(ProtocolError::NoCheckpoints)
+    );
+    assert!(matches!(
+        qd_arm_protocol(QdAlgo::CmaMe, 0, 1, &[100]),
+        Err(ProtocolError::Optim(OptimError::Archive(
+            ArchiveError::ZeroBins { .. }
+        )))
+    ));
+    assert!(matches!(
+        qd_arm_protocol(QdAlgo::GaussianMe, 10, 1, &[0]),
+        Err(ProtocolError::Optim(OptimError::InvalidConfig {
+            field: "budget",
+            ..
+        }))
+    ));
+    assert_eq!(
+        qd_arm_protocol(QdAlgo::QdpyMe, 10, 1, &[40]).unwrap().len(),
+        1
+    );
 }

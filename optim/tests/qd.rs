@@ -18,7 +18,7 @@ fn reference(name: &str, evals: u64) -> Vec<f64> {
 
 fn check(algo: QdAlgo, name: &str, bins: usize) -> (f64, f64) {
     let runs: Vec<_> = (1..=10)
-        .map(|s| qd_arm_protocol(algo, bins, s, &[2000, 20000]))
+        .map(|s| qd_arm_protocol(algo, bins, s, &[2000, 20000]).unwrap())
         .collect();
     let mut out = (0.0, 0.0);
     for (k, evals) in [2000u64, 20000].into_iter().enumerate() {

@@ -272,6 +272,9 @@ impl Terrain {
             "flat" => {
                 let p = parse_params(spec, body, &["height"])?;
                 let h = get(&p, "height", Some(0.0), spec)?;
+                if !(-50.0..=50.0).contains(&h) {
+                    return Err(spec_err(spec, "height must be in [-50, 50] m"));
+                }
                 vec![(-HALF_LENGTH_M, h), (HALF_LENGTH_M, h)]
             }
             "spiky" | "longspikes" | "longerspikes" | "triangles" => {
@@ -651,6 +654,27 @@ mod tests {
         assert!(Terrain::parse("triangles:period=abc,height=1").is_err());
         assert!(Terrain::parse("triangles:height=1").is_err());
         assert!(Terrain::parse("slope:grade=0.1").is_ok());
+    }
+
+    #[test]
+    fn flat_height_is_range_checked() {
+        for h in ["-50", "-1.5", "0", "2", "50"] {
+            let t = Terrain::parse(&format!("flat:height={h}")).unwrap();
+            let want: f64 = h.parse().unwrap();
+            assert!((t.height_at(3.0) - want).abs() < 1e-12, "{h}");
+        }
+        for h in ["50.001", "-50.5", "1e300", "-1e300"] {
+            let spec = format!("flat:height={h}");
+            match Terrain::parse(&spec) {
+                Err(TerrainError::BadSpec { reason, .. }) => {
+                    assert!(
+                        reason.contains("height must be in [-50, 50]"),
+                        "{spec}: {reason}"
+                    )
+                }
+                other => panic!("{spec} gave {other:?}"),
+            }
+        }
     }
 
     #[test]

@@ -13,6 +13,7 @@ use clap::Args;
 use sim_core::{evaluate, evaluate_pack, EvalConfig, Terrain, LANES, PAPER_TERRAINS};
 
 use super::error::{CliError, CliResult};
+use super::eval::{check_terrain_fits, terrain_label};
 use super::input;
 use super::sample::uniform_genomes;
 
@@ -20,10 +21,10 @@ use super::sample::uniform_genomes;
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Evaluations per terrain.
-    #[arg(long, default_value_t = 60)]
+    #[arg(long, default_value_t = 60, allow_negative_numbers = true)]
     pub evaluations: usize,
     /// Seed of the random genomes.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Episode length in simulated seconds.
     #[arg(long, default_value_t = 25.0, allow_hyphen_values = true)]
@@ -55,7 +56,11 @@ pub fn run(args: &BenchArgs) -> CliResult {
     };
     let terrains = names
         .iter()
-        .map(|n| input::terrain(Some(n), None))
+        .map(|n| {
+            let t = input::terrain(Some(n), None)?;
+            check_terrain_fits(&t, &cfg, &terrain_label(Some(n), None))?;
+            Ok(t)
+        })
         .collect::<CliResult<Vec<Terrain>>>()?;
     let genomes = uniform_genomes(args.evaluations, &cfg.shape, args.seed)?;
 

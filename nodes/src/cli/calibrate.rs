@@ -19,19 +19,19 @@ use super::sample::{percentile, uniform_genomes};
 #[derive(Debug, Args)]
 pub struct CalibrateArgs {
     /// Random genomes per terrain.
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, default_value_t = 500, allow_negative_numbers = true)]
     pub samples: usize,
     /// Seed of the genome sampler.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Episode length in simulated seconds.
     #[arg(long, default_value_t = 25.0, allow_hyphen_values = true)]
     pub duration: f64,
     /// Upper percentile used for the suggested upper bounds.
-    #[arg(long, default_value_t = 95.0)]
+    #[arg(long, default_value_t = 95.0, allow_negative_numbers = true)]
     pub upper_percentile: f64,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub threads: Option<usize>,
     /// Print one JSON object instead of tables.
     #[arg(long)]

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
-use sim_core::{evaluate, evaluate_batch, EvalConfig, Evaluation, Genome, Terrain, Trace};
+use sim_core::{
+    evaluate, evaluate_batch, EvalConfig, Evaluation, Genome, SimError, Simulation, Terrain, Trace,
+};
 
 use super::error::{CliError, CliResult};
 use super::input;
@@ -36,10 +38,15 @@ pub struct EvalArgs {
     #[arg(long, value_name = "FILE", conflicts_with = "genes_file")]
     pub trace: Option<PathBuf>,
     /// Keep every k-th step in the trace.
-    #[arg(long, default_value_t = 1, value_name = "K")]
+    #[arg(
+        long,
+        default_value_t = 1,
+        value_name = "K",
+        allow_negative_numbers = true
+    )]
     pub trace_every: usize,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub threads: Option<usize>,
 }
 
@@ -56,6 +63,11 @@ pub fn run(args: &EvalArgs) -> CliResult {
         }
         cfg.trace_every = Some(args.trace_every);
     }
+    check_terrain_fits(
+        &terrain,
+        &cfg,
+        &terrain_label(args.terrain.as_deref(), args.terrain_file.as_deref()),
+    )?;
     let pool = input::thread_pool(args.threads)?;
 
     let genomes = match (&args.genes, &args.genes_file) {
@@ -75,9 +87,12 @@ pub fn run(args: &EvalArgs) -> CliResult {
 
     let mut out = std::io::stdout().lock();
     let mut failures = 0usize;
+    // One genome: its own wall time on its line. A batch runs in parallel, so no line has a
+    // time of its own: the batch's wall time is the summary line below.
+    let own_wall = (genomes.len() == 1).then_some(wall_s);
     for (genome, result) in genomes.iter().zip(&results) {
         match result {
-            Ok(ev) => print_evaluation(&mut out, args.json, genome, &terrain, ev, wall_s)?,
+            Ok(ev) => print_evaluation(&mut out, args.json, genome, &terrain, ev, own_wall)?,
             Err(e) => {
                 failures += 1;
                 print_failure(&mut out, args.json, genome, &e.to_string())?;
@@ -87,7 +102,7 @@ pub fn run(args: &EvalArgs) -> CliResult {
     if genomes.len() > 1 && !args.json {
         writeln!(
             out,
-            "{} genomes in {:.3} s wall ({:.1} evaluations/s)",
+            "batch: {} genomes in {:.3} s wall ({:.1} evaluations/s)",
             genomes.len(),
             wall_s,
             genomes.len() as f64 / wall_s
@@ -113,7 +128,7 @@ fn print_evaluation(
     genome: &Genome,
     terrain: &Terrain,
     ev: &Evaluation,
-    wall_s: f64,
+    wall_s: Option<f64>,
 ) -> CliResult {
     if json {
         let line = serde_json::json!({
@@ -128,9 +143,9 @@ fn print_evaluation(
         });
         writeln!(out, "{line}")?;
     } else {
-        writeln!(
+        write!(
             out,
-            "terrain {}  genes {}\n  fitness {:.6} m/s  ΔX {:+.4} m  squish {:.6} m²  wobble {:.6} rad²  steps {}  wall {:.4} s",
+            "terrain {}  genes {}\n  fitness {:.6} m/s  ΔX {:+.4} m  squish {:.6} m²  wobble {:.6} rad²  steps {}",
             terrain.name(),
             format_genes(genome.genes()),
             ev.fitness,
@@ -138,10 +153,35 @@ fn print_evaluation(
             ev.squish,
             ev.wobble,
             ev.steps,
-            wall_s
         )?;
+        match wall_s {
+            Some(w) => writeln!(out, "  wall {w:.4} s")?,
+            None => writeln!(out)?,
+        }
     }
     Ok(())
+}
+
+/// How the user named the terrain, for error messages: `terrain 'SPEC'` or `terrain file PATH`.
+pub fn terrain_label(spec: Option<&str>, file: Option<&Path>) -> String {
+    match (spec, file) {
+        (_, Some(path)) => format!("terrain file {}", path.display()),
+        (spec, None) => format!("terrain '{}'", spec.unwrap_or("flat")),
+    }
+}
+
+/// Checks, before any evaluation, that the robot of `cfg` can be placed on `terrain`: builds one
+/// [`Simulation`] (cheap: nothing is stepped). A terrain whose profile does not cover the robot's
+/// start footprint is the user's input error (`bad LABEL: …`, exit code 2), not a failed
+/// evaluation; `label` names the terrain as the user gave it ([`terrain_label`]).
+pub fn check_terrain_fits(terrain: &Terrain, cfg: &EvalConfig, label: &str) -> CliResult {
+    let genome = Genome::new(input::BUILTIN_GAIT.to_vec(), &cfg.shape)
+        .map_err(|e| CliError::Runtime(anyhow::anyhow!("built-in gait: {e}")))?;
+    match Simulation::new(&genome, terrain, cfg) {
+        Ok(_) => Ok(()),
+        Err(SimError::InvalidConfig(m)) => Err(CliError::input(format!("bad {label}: {m}"))),
+        Err(e) => Err(CliError::Runtime(anyhow::anyhow!("{label}: {e}"))),
+    }
 }
 
 fn print_failure(out: &mut impl Write, json: bool, genome: &Genome, err: &str) -> CliResult {
