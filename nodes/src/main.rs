@@ -97,9 +97,7 @@ fn main() {
             vsr_nodes::record::run_record(args.clone()).map_err(CliError::Runtime)
         }
         Command::Bag { args } => vsr_nodes::record::run_bag(args.clone()),
-        Command::Call { args } => {
-            vsr_nodes::node::run_call(args.clone()).map_err(CliError::Runtime)
-        }
+        Command::Call { args } => vsr_nodes::node::run_call(args.clone()),
     };
     if let Err(e) = result {
         report(&e);
@@ -121,27 +119,8 @@ fn usage_error(e: clap::Error) -> ! {
         | ErrorKind::DisplayVersion
         | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
         _ => {
-            eprintln!("{}", one_line(&e.render().to_string()));
+            eprintln!("error: {}", vsr_nodes::cli::error::clap_one_line(&e));
             std::process::exit(2);
         }
     }
-}
-
-/// clap's first line (`error: …`) plus any `tip:` it gives, on one line; the usage and the
-/// "For more information, try '--help'" lines are dropped.
-fn one_line(rendered: &str) -> String {
-    let mut lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty());
-    let mut out = lines
-        .next()
-        .unwrap_or("error: invalid arguments")
-        .to_string();
-    if !out.starts_with("error:") {
-        out.insert_str(0, "error: ");
-    }
-    for tip in lines.filter(|l| l.starts_with("tip:")) {
-        out.push_str(" (");
-        out.push_str(tip);
-        out.push(')');
-    }
-    out
 }

@@ -259,6 +259,13 @@ fn usage_errors_are_one_line_and_exit_2() {
         "--upper-percentile",
     );
     assert_input_error(&["terrains", "--json", "--json"], "--json");
+    // `vsr call` parses its own words (before any DDS)
+    assert_input_error(&["call", "frobnicate"], "frobnicate");
+    assert_input_error(&["call", "get-gait"], "--terrain");
+    assert_input_error(
+        &["call", "get-gait", "--terrain", "flat", "--timeout", "abc"],
+        "--timeout",
+    );
 }
 
 #[test]

@@ -53,3 +53,22 @@ impl From<std::io::Error> for CliError {
 
 /// Result of a CLI command.
 pub type CliResult<T = ()> = Result<T, CliError>;
+
+/// A clap parse error on one line, without the `error: ` prefix: the message and what it lists (the
+/// missing arguments, a `tip:`), up to the usage line.
+pub fn clap_one_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let parts: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty())
+        .collect();
+    let line = parts.join(" ");
+    let line = line.trim_start_matches("error: ");
+    if line.is_empty() {
+        "invalid arguments".to_string()
+    } else {
+        line.to_string()
+    }
+}

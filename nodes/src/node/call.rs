@@ -18,6 +18,8 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::{Parser, Subcommand};
+
+use crate::cli::CliError;
 use ros2_client::{Message, ParameterValue};
 use serde::{de::DeserializeOwned, Serialize};
 use vsr_msgs::{
@@ -232,28 +234,36 @@ pub fn parse_genes(s: &str) -> anyhow::Result<Vec<f64>> {
         .collect()
 }
 
-/// Runs `vsr call` (`args` are the words after `call`).
-pub fn run_call(args: Vec<String>) -> anyhow::Result<()> {
-    let (_, rest) = vsr_ros::RosArgs::parse(&args)?;
+/// Runs `vsr call` (`args` are the words after `call`). Bad arguments are
+/// [`CliError::Input`] (one line, exit code 2); a failed call is [`CliError::Runtime`].
+pub fn run_call(args: Vec<String>) -> Result<(), CliError> {
+    let (_, rest) =
+        vsr_ros::RosArgs::parse(&args).map_err(|e| CliError::input(format!("call: {e:#}")))?;
     let parsed = match CallArgs::try_parse_from(std::iter::once("vsr call".to_string()).chain(rest))
     {
         Ok(p) => p,
-        Err(e)
-            if matches!(
-                e.kind(),
-                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion
-            ) =>
-        {
-            print!("{e}");
-            return Ok(());
-        }
-        Err(e) => return Err(e.into()),
+        Err(e) => match e.kind() {
+            clap::error::ErrorKind::DisplayHelp
+            | clap::error::ErrorKind::DisplayVersion
+            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                print!("{e}");
+                return Ok(());
+            }
+            _ => {
+                return Err(CliError::input(format!(
+                    "call: {}",
+                    crate::cli::error::clap_one_line(&e)
+                )));
+            }
+        },
     };
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
-        .build()?;
+        .build()
+        .map_err(|e| CliError::Runtime(e.into()))?;
     rt.block_on(call_main(parsed, args))
+        .map_err(CliError::Runtime)
 }
 
 /// Prints a response and turns `ok = false` into an error.
