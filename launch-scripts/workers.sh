@@ -33,20 +33,22 @@ PIDS=()
 stop() {
   trap - INT TERM EXIT
   local p
-  for p in "${PIDS[@]}"; do pkill -TERM -P "$p" 2>/dev/null || true; done
+  for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
   for _ in $(seq 100); do
     local alive=0
     for p in "${PIDS[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
     [[ $alive == 0 ]] && break
     sleep 0.1
   done
-  for p in "${PIDS[@]}"; do pkill -KILL -P "$p" 2>/dev/null || true; done
+  for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   wait || true
 }
 trap stop INT TERM EXIT
+# Each sim node is a background job itself ($! is its PID); its output goes through a prefixing
+# sed that ignores INT/TERM and ends when the node does.
 for ((i = FIRST; i < FIRST + N; i++)); do
-  ( exec "$BIN/sim_node" --id "$i" --ros-args -p "episode_s:=$EPISODE" -p live:=false \
-      -p publish_clock:=false 2>&1 | sed -u "s/^/[sim_$i] /" ) &
+  "$BIN/sim_node" --id "$i" --ros-args -p "episode_s:=$EPISODE" -p live:=false -p publish_clock:=false \
+    > >(trap '' INT TERM; exec sed -u "s/^/[sim_$i] /") 2>&1 &
   PIDS+=("$!")
 done
 echo "[workers] $N sim node(s): /vsr/sim_$FIRST .. /vsr/sim_$((FIRST + N - 1)) on domain ${ROS_DOMAIN_ID:-0}"

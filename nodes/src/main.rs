@@ -94,7 +94,10 @@ fn main() {
         }
         Command::Launch(a) => vsr_nodes::launch::run_launch(a).map_err(CliError::Runtime),
         Command::Record { args } => {
-            vsr_nodes::record::run_record(args.clone()).map_err(CliError::Runtime)
+            vsr_nodes::record::run_record_cli(args.clone()).map_err(|e| match e {
+                CliError::Input(m) => CliError::Input(format!("record: {m}")),
+                e => e,
+            })
         }
         Command::Bag { args } => vsr_nodes::record::run_bag(args.clone()),
         Command::Call { args } => vsr_nodes::node::run_call(args.clone()),

@@ -18,8 +18,18 @@ fn launch_end_to_end() {
     println!("{stdout}");
     eprintln!("{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "run_e2e.sh failed");
-    assert!(stdout.contains("PASS rosbags reads the bag"));
-    assert!(stdout.contains("0 failed"));
+    for needle in [
+        "PASS bootstrap progress shown",
+        "PASS launcher exited 0 on SIGINT",
+        "PASS rosbags reads the bag",
+        "PASS /vsr/repertoire/get_gait: the server's events of 3 calls",
+        "PASS /vsr/optimiser/optimise: our client's events of 2 calls",
+        "PASS --duration closed the bag",
+        "PASS rosbags reads the --duration bag",
+        "0 failed",
+    ] {
+        assert!(stdout.contains(needle), "missing {needle}");
+    }
 }
 
 #[test]
@@ -36,6 +46,13 @@ fn launch_scripts_install_suite_workers() {
     println!("{stdout}");
     eprintln!("{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "run_scripts.sh failed");
-    assert!(stdout.contains("PASS SIGTERM to suite.sh and workers.sh: no process left"));
+    for needle in [
+        "PASS SIGTERM to suite.sh and workers.sh: no process left",
+        "PASS the optimiser on host a uses the workers on host b",
+        "PASS suite.sh recorded",
+        "PASS the bag has the optimisations' progress and the calls to sim nodes on both hosts",
+    ] {
+        assert!(stdout.contains(needle), "missing {needle}");
+    }
     assert!(stdout.contains("0 failed"));
 }

@@ -64,7 +64,11 @@ fn live_run_recorded_and_read_by_rosbags_and_mcap_ros2() {
     for needle in [
         "PASS jazzy-topics",
         "PASS jazzy-service-events",
+        "PASS jazzy-vsr-call-evaluate",
         "PASS jazzy-no-drops",
+        "PASS jazzy-latched-terrain",
+        "PASS AnyReader first message of /vsr/terrain equals what Rust wrote",
+        "PASS event kind counts of /vsr/sim_0/evaluate/_service_event",
         "PASS AnyReader decoded",
         "PASS mcap_ros2 decoded",
         "PASS service events decoded",
@@ -84,11 +88,15 @@ fn replay_reaches_a_cyclone_subscriber_in_order() {
         "PASS replay-timing",
         "PASS replay-service-requests",
         "PASS replayed-requests-reach-the-server",
+        "PASS replayed-calls-client-and-server-events",
+        "PASS /vsr/sim_0/evaluate/_service_event: 3 of 3 calls have all four events",
     ] {
         assert!(out.contains(needle), "missing check {needle}");
     }
 }
 
+/// Also: SIGINT closes a recorder cleanly, `bag play --loop` until SIGINT, `--clock` at a tiny
+/// `--rate` starts and stops at once.
 #[test]
 fn sigkill_loses_at_most_the_last_second() {
     let out = run("run_kill.sh", "43", &[]);
@@ -98,6 +106,10 @@ fn sigkill_loses_at_most_the_last_second() {
         "PASS mcap_ros2 decoded",
         "PASS at-most-last-second-lost",
         "PASS last-message-within-1s-of-kill",
+        "PASS sigint-closes-the-bag",
+        "PASS sigint-bag-read-by-rosbags-and-mcap",
+        "PASS bag-play-loop",
+        "PASS bag-play-tiny-rate-clock",
     ] {
         assert!(out.contains(needle), "missing check {needle}");
     }
@@ -107,5 +119,9 @@ fn sigkill_loses_at_most_the_last_second() {
 fn recorder_throughput_without_drops() {
     let out = run("run_bench.sh", "44", &["8"]);
     assert!(out.contains("PASS bench-zero-drops"), "missing bench check");
+    assert!(
+        out.contains("PASS bench-no-gaps /vsr/markers"),
+        "markers not checked for gaps"
+    );
     assert!(out.contains("BENCH recorder:"), "no figures");
 }

@@ -1,6 +1,8 @@
 //! `bag info` / `bag play` / `bag recover` on bad input: a missing path, a non-MCAP file, a
 //! truncated bag, a directory without metadata.yaml — one clear line on stderr, exit code 2.
-//! No DDS: these fail before any participant is created.
+//! Also out-of-range durations (`record --duration 1e300`, `bag play --delay 1e300`,
+//! `call --timeout 1e300`: an error, never a panic). No DDS: these fail before any participant
+//! is created.
 
 use std::path::Path;
 use std::process::Command;
@@ -19,6 +21,33 @@ fn bag_cmd(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+fn run(exe: &str, args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(exe)
+        .args(args)
+        .env("VSR_RUN_SECS", "5")
+        .output()
+        .expect("run");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// One line on stderr naming `needle`, no panic, exit code `want`.
+fn expect_error_line(
+    what: &[&str],
+    (code, _out, err): (i32, String, String),
+    want: i32,
+    needle: &str,
+) {
+    assert!(!err.contains("panicked"), "{what:?}: {err}");
+    assert_eq!(code, want, "{what:?}: exit code {code}, stderr {err}");
+    assert_eq!(err.lines().count(), 1, "{what:?}: not one line: {err:?}");
+    assert!(err.starts_with("error: "), "{what:?}: {err}");
+    assert!(err.contains(needle), "{what:?}: {err:?} lacks {needle:?}");
 }
 
 fn expect_input_error(args: &[&str], needle: &str) {
@@ -101,4 +130,41 @@ fn bad_play_options_are_input_errors() {
     expect_input_error(&["play", g, "--rate", "-1"], "rate");
     expect_input_error(&["play", g, "--delay", "-1"], "delay");
     expect_input_error(&["play", g, "--clock", "0"], "clock");
+}
+
+#[test]
+fn huge_durations_are_errors_not_panics() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let good = tmp.path().join("b");
+    small_bag(&good);
+    let g = good.to_str().expect("utf8");
+    // bag play --delay (was a panic in Duration::from_secs_f64)
+    expect_input_error(&["play", g, "--delay", "1e300"], "--delay");
+    expect_input_error(&["play", g, "--delay", "inf"], "--delay");
+    expect_input_error(&["play", g, "--delay", "NaN"], "--delay");
+    expect_input_error(&["play", g, "--clock", "1e300"], "clock");
+    expect_input_error(&["play", g, "--clock", "5000"], "clock");
+    // record --duration, by the recorder executable and by `vsr record`
+    let recorder = env!("CARGO_BIN_EXE_recorder");
+    let vsr = env!("CARGO_BIN_EXE_vsr");
+    let out = tmp.path().join("never").to_string_lossy().into_owned();
+    for d in ["1e300", "inf", "NaN", "0", "-1", "1e9"] {
+        let args = ["--out", out.as_str(), "--duration", d];
+        expect_error_line(&args, run(recorder, &args), 2, "--duration");
+        let vargs = ["record", "--out", out.as_str(), "--duration", d];
+        expect_error_line(&vargs, run(vsr, &vargs), 2, "--duration");
+    }
+    expect_error_line(&["--bogus"], run(recorder, &["--bogus"]), 2, "--bogus");
+    expect_error_line(
+        &["--ros-args", "-p"],
+        run(vsr, &["record", "--ros-args", "-p"]),
+        2,
+        "-p",
+    );
+    assert!(!Path::new(&out).exists(), "no bag was created");
+    // call --timeout: checked before any DDS, bad input like every other: exit code 2
+    for t in ["1e300", "inf", "0"] {
+        let args = ["call", "get-gait", "--terrain", "flat", "--timeout", t];
+        expect_error_line(&args, run(vsr, &args), 2, "--timeout");
+    }
 }

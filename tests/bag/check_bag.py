@@ -5,6 +5,10 @@ Usage: check_bag.py BAG_DIR EXPECT.json
 EXPECT: {"counts": {topic: n, ...},            # every channel, service events included
          "first": {topic: <json of the first message>, ...},   # optional spot checks
          "event_kinds": {topic: [event_type, ...]},            # optional, in log order
+         "event_kind_counts": {topic: {"0": n, ...}},          # optional, in any order; only
+                                                               # the kinds given are checked
+         "complete_calls": {topic: n},      # optional, calls (client gid, sequence number)
+                                            # with all four events, client and server side
          "qos": {topic: {"depth", "reliability", "durability", "history"}},  # optional, rmw ints
          "version": 9, "ros_distro": "jazzy"}
 Readers:
@@ -128,7 +132,8 @@ def main():
             conns = [c for c in ar.connections if c.topic in plain_topics]
             got = Counter()
             firsts = {}
-            for conn, _t, raw in ar.messages(connections=conns):
+            # (no connections at all would mean "every connection" to rosbags, service events too)
+            for conn, _t, raw in ar.messages(connections=conns) if conns else []:
                 msg = ar.deserialize(raw, conn.msgtype)
                 got[conn.topic] += 1
                 firsts.setdefault(conn.topic, to_py(msg))
@@ -173,11 +178,14 @@ def main():
                     types = get_types_from_msg(conn.msgdef.data, conn.msgtype)
                     store.register({k: v for k, v in types.items() if k not in store.fielddefs})
                 n = Counter()
+                calls = {}  # topic -> (client gid, sequence number) -> kinds
                 conns = [c for c in ar.connections if c.topic in event_topics]
                 for conn, _t, raw in ar.messages(connections=conns):
                     ev = store.deserialize_cdr(raw, normalize_msgtype(conn.msgtype))
                     n[conn.topic] += 1
                     kinds.setdefault(conn.topic, []).append(int(ev.info.event_type))
+                    key = (bytes(int(x) for x in ev.info.client_gid), int(ev.info.sequence_number))
+                    calls.setdefault(conn.topic, {}).setdefault(key, set()).add(int(ev.info.event_type))
                     has_req, has_resp = len(ev.request) == 1, len(ev.response) == 1
                     if ev.info.event_type in (0, 1) and not has_req or ev.info.event_type in (2, 3) and not has_resp:
                         check(False, f'{conn.topic}: event {ev.info.event_type} lacks its payload')
@@ -185,6 +193,18 @@ def main():
                 check(dict(n) == want, f'service events decoded {dict(n)} == {want}')
                 for t, k in expect.get('event_kinds', {}).items():
                     check(kinds.get(t) == k, f'event kinds of {t}: {kinds.get(t)} == {k}')
+                for t, want in expect.get('event_kind_counts', {}).items():
+                    # only the kinds listed are checked (exactly); the others are printed
+                    allk = {str(k): v for k, v in sorted(Counter(kinds.get(t, [])).items())}
+                    want = {str(k): v for k, v in sorted(want.items())}
+                    got = {k: allk.get(k, 0) for k in want}
+                    check(got == want, f'event kind counts of {t} (0 REQUEST_SENT, 1 REQUEST_RECEIVED, '
+                                       f'2 RESPONSE_SENT, 3 RESPONSE_RECEIVED): {got} == {want} (all: {allk})')
+                for t, want in expect.get('complete_calls', {}).items():
+                    c = calls.get(t, {})
+                    got = sum(1 for k in c.values() if k == {0, 1, 2, 3})
+                    check(got == want, f'{t}: {got} of {len(c)} calls have all four events '
+                                       f'(client and server side), want {want}')
         except Exception as e:  # noqa: BLE001
             check(False, f'service events: {type(e).__name__}: {e}')
 

@@ -4,10 +4,13 @@
 #   tests/launch/run_e2e.sh VSR_BIN LAUNCH_CMD...
 #
 # LAUNCH_CMD is the command that runs `vsr launch` (e.g. `VSR_BIN launch`). Steps: launch on a fresh
-# store with a small bootstrap; wait for "serving"; get_gait for flat and spiky (from archives) and
-# valley (no archive: transfer); SIGKILL the sim_2 child and check the launcher reports and restarts
-# it; SIGTERM the launcher and check every child stopped and the bag was closed; read the bag with
-# rosbags; launch again on the same store with --duration and check it bootstraps nothing.
+# store with a small bootstrap (its progress lines shown); wait for "serving"; get_gait for flat and
+# spiky (from archives) and valley (no archive: transfer); SIGKILL the sim_2 child and check the
+# launcher reports and restarts it; SIGINT (what Ctrl-C sends) the launcher and check every child
+# stopped and the bag was closed; read the bag with rosbags, with the service events of the calls
+# made (the test's three get_gait, the launcher's two bootstrap optimise). Then launch again on the
+# same store with --duration, recording: it bootstraps nothing, --duration ends it, and its bag was
+# closed cleanly (`vsr bag info` reads it, no recover needed) and reads in rosbags.
 # Prints PASS/FAIL lines; exit status 0 only if all passed.
 set -euo pipefail
 if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then
@@ -69,6 +72,11 @@ grep -q "bootstrapping: flat, spiky" "$WORK/launch.log" && pass "bootstrap of fl
   || fail "no bootstrap line for flat, spiky"
 grep -q "bootstrap flat: done" "$WORK/launch.log" && grep -q "bootstrap spiky: done" "$WORK/launch.log" \
   && pass "both bootstrap runs finished" || fail "bootstrap runs did not both finish"
+# Progress: not a terminal here, so plain lines ("bootstrap T: N/40 evaluations, best …").
+progress=$(grep -cE "bootstrap (flat|spiky): [0-9]+/40 evaluations, best" "$WORK/launch.log" || true)
+grep -qE "bootstrap flat: [0-9]+/40 evaluations, best" "$WORK/launch.log" \
+  && grep -qE "bootstrap spiky: [0-9]+/40 evaluations, best" "$WORK/launch.log" \
+  && pass "bootstrap progress shown ($progress progress lines)" || fail "no bootstrap progress lines"
 grep -q "vsr call get-gait --terrain spiky" "$WORK/launch.log" \
   && grep -q 'ros2 service call /vsr/repertoire/get_gait vsr_msgs/srv/GetGait "{terrain: spiky}"' "$WORK/launch.log" \
   && pass "prints how to call it" || fail "call instructions missing"
@@ -101,21 +109,28 @@ else
 fi
 sleep 2
 
-# SIGTERM (what Ctrl-C does) stops every child and closes the bag.
+# SIGINT (what Ctrl-C sends; SIGTERM is handled alike) stops every child and closes the bag.
 PIDS=$(sed -n 's/.*\[launch\] started [a-z_0-9]* (pid \([0-9]*\)).*/\1/p' "$WORK/launch.log")
-kill -TERM "$LPID"
+kill -INT "$LPID"
 rc=0; wait "$LPID" || rc=$?
 LPID=""
-[[ $rc == 0 ]] && pass "launcher exited 0 on SIGTERM" || fail "launcher exit status $rc on SIGTERM"
+[[ $rc == 0 ]] && pass "launcher exited 0 on SIGINT" || fail "launcher exit status $rc on SIGINT"
 alive=""
 for p in $PIDS; do kill -0 "$p" 2>/dev/null && alive="$alive $p"; done
 [[ -z "$alive" ]] && pass "no child left running" || fail "children still running:$alive"
 grep -q "bag closed" "$WORK/launch.log" && pass "bag closed" || fail "no 'bag closed' line"
 bag=$(ls -d "$WORK"/bags/*/ 2>/dev/null | head -n 1)
 summary=$(sed -n 's/^\[recorder\] \({.*"messages".*}\)$/\1/p' "$WORK/launch.log" | head -n 1)
+# The calls this run made: three get_gait from the test (`vsr call`: the server's side is
+# checked; a one-call client can exit before the recorder matched its own event writer, so its
+# side is only printed) and the launcher's two bootstrap optimise calls (both sides).
+EXPECT1='{"nonempty": ["/vsr/robot_state", "/clock", "/vsr/optimisation_progress"], "latched": true,
+  "server_calls": {"/vsr/repertoire/get_gait": 3, "/vsr/optimiser/optimise": 2},
+  "client_calls": {"/vsr/optimiser/optimise": 2}, "info_calls": ["/vsr/repertoire/get_gait"]}'
 if [[ -n "$bag" && -n "$summary" ]]; then
-  if "$VSR_PYTHON" "$HERE/check_bag.py" "$bag" "$summary" >"$WORK/check.out" 2>&1; then
+  if "$VSR_PYTHON" "$HERE/check_bag.py" "$bag" "$summary" "$EXPECT1" >"$WORK/check.out" 2>&1; then
     pass "rosbags reads the bag ($(grep -c ^PASS "$WORK/check.out") checks)"
+    grep -E "_service_event|calls|INFO /" "$WORK/check.out" || true
   else
     fail "bag check:"; cat "$WORK/check.out"
   fi
@@ -123,10 +138,11 @@ else
   fail "no bag ($bag) or no recorder summary"
 fi
 
-# Second launch on the same store: nothing to bootstrap; --duration ends it.
+# Second launch on the same store: nothing to bootstrap; --duration ends it, and the bag it
+# recorded was closed cleanly.
 mv "$WORK/launch.log" "$WORK/launch1.log"
 t0=$(date +%s)
-"${LAUNCH[@]}" --duration 25 --bootstrap-budget 40 --episode 3 --store "$WORK/store" --no-record \
+"${LAUNCH[@]}" --duration 25 --bootstrap-budget 40 --episode 3 --store "$WORK/store" --bags "$WORK/bags2" \
   >"$WORK/launch.log" 2>&1 &
 LPID=$!
 rc=0; wait "$LPID" || rc=$?
@@ -137,5 +153,21 @@ el=$(($(date +%s) - t0))
 grep -q "store has 2 archive(s); bootstrapping: nothing" "$WORK/launch.log" \
   && grep -q "serving" "$WORK/launch.log" && pass "restart on the same store: no bootstrap, serving" \
   || fail "second launch did not reuse the store"
+bags2=$(ls -d "$WORK"/bags2/*/ 2>/dev/null || true)
+bag2=$(printf '%s\n' "$bags2" | head -n 1)
+summary2=$(sed -n 's/^\[recorder\] \({.*"messages".*}\)$/\1/p' "$WORK/launch.log" | head -n 1)
+if [[ -n "$bag2" && $(printf '%s\n' "$bags2" | wc -l) == 1 && -f "$bag2/metadata.yaml" \
+      && "$summary2" == *'"stop":"Terminate"'* ]] && "$VSR" bag info "$bag2" >"$WORK/info2.txt" 2>&1; then
+  pass "--duration closed the bag: one bag, metadata.yaml written, bag info reads it without recover"
+else
+  fail "--duration bag not closed cleanly: bags [$bags2], summary [$summary2]: $(cat "$WORK/info2.txt" 2>/dev/null)"
+fi
+EXPECT2='{"nonempty": ["/vsr/robot_state", "/clock"], "latched": true}'
+if [[ -n "$bag2" && -n "$summary2" ]] \
+    && "$VSR_PYTHON" "$HERE/check_bag.py" "$bag2" "$summary2" "$EXPECT2" >"$WORK/check2.out" 2>&1; then
+  pass "rosbags reads the --duration bag ($(grep -c ^PASS "$WORK/check2.out") checks)"
+else
+  fail "--duration bag check:"; cat "$WORK/check2.out" 2>/dev/null || true
+fi
 echo "$FAILS failed"
 [[ $FAILS == 0 ]]

@@ -9,6 +9,11 @@ Modes:
   replay BAG OUT          the listener's robot_state/markers must equal the bag's, same order
   kill BAG OUT KILL_NS    every robot_state the listener got more than 1 s before KILL_NS is in
                           the recovered bag, and every bag message decodes
+  terrain READY GO SECS   publish TerrainReport "spiky" on /vsr/terrain latched (reliable,
+                          transient local, keep last 1, as `vsr launch` does), touch READY; when
+                          GO exists, publish "valley" from a volatile writer (as `vsr call
+                          report-terrain` does) once two readers matched it (the sim node and the
+                          recorder); stay at most SECS s
 Every loop is bounded; prints PASS/FAIL lines and exits 1 on any failure.
 """
 import json
@@ -129,6 +134,33 @@ def mode_kill(bag, out, kill_ns):
     finish()
 
 
+def mode_terrain(ready, go, secs):
+    from rospeer import Peer, check, finish, wait_matched
+    from vsr_types import TerrainReport
+    peer = Peer(int(os.environ["ROS_DOMAIN_ID"]))
+    end = time.monotonic() + secs
+    latched = peer.writer("/vsr/terrain", TerrainReport, transient_local=True, depth=1)
+    latched.write(TerrainReport(terrain="spiky"))
+    with open(ready, "w") as f:
+        f.write("1")
+    while not os.path.exists(go) and time.monotonic() < end:
+        time.sleep(0.05)
+    check("terrain-go", os.path.exists(go), "the runner said go")
+    vol = peer.writer("/vsr/terrain", TerrainReport)
+    matched = 0
+    while time.monotonic() < end:
+        matched = vol.get_publication_matched_status().current_count
+        if matched >= 2:
+            break
+        time.sleep(0.05)
+    check("terrain-volatile-matched", matched >= 2, f"volatile writer matched {matched} readers")
+    time.sleep(0.5)
+    vol.write(TerrainReport(terrain="valley"))
+    time.sleep(1.0)
+    check("terrain-published", wait_matched(latched, 1, "latched writer"), "latched spiky, volatile valley")
+    finish()
+
+
 if __name__ == "__main__":
     m = sys.argv[1]
     if m == "calls":
@@ -139,5 +171,7 @@ if __name__ == "__main__":
         mode_replay(sys.argv[2], sys.argv[3])
     elif m == "kill":
         mode_kill(sys.argv[2], sys.argv[3], int(sys.argv[4]))
+    elif m == "terrain":
+        mode_terrain(sys.argv[2], sys.argv[3], float(sys.argv[4]))
     else:
         sys.exit(f"unknown mode {m}")

@@ -26,7 +26,7 @@ mod writer;
 pub use error::{BagError, Result};
 pub use info::{info, BagInfo, ServiceInfo, TopicInfo};
 pub use metadata::MetadataVersion;
-pub use play::{schedule, PlayItem, PlayOptions};
+pub use play::{schedule, ClockTicks, Plan, PlanIter, PlayItem, PlayOptions, MAX_CLOCK_HZ};
 pub use qos::QosProfile;
 pub use reader::{BagMessage, BagReader, ChannelInfo, SERVICE_EVENT_SUFFIX};
 pub use recover::{recover, FileRecovery, RecoveryReport};

@@ -390,7 +390,10 @@ fn replay_schedule_follows_recorded_timing() {
     let r = BagReader::open(&dir).expect("open");
     let all = r.messages().expect("messages");
     // everything at rate 1: one item per non-event message, at its log-time offset
-    let plan = schedule(&all, &PlayOptions::default()).expect("schedule");
+    let plan: Vec<PlayItem> = schedule(&all, &PlayOptions::default())
+        .expect("schedule")
+        .iter()
+        .collect();
     assert_eq!(plan.len(), 200 * 2 + 10 * 2 + 4 * 2);
     let start = all[0].log_time;
     for item in &plan {
@@ -410,7 +413,7 @@ fn replay_schedule_follows_recorded_timing() {
         clock_hz: Some(40.0),
         service_requests: true,
     };
-    let plan = schedule(&all, &opts).expect("schedule");
+    let plan: Vec<PlayItem> = schedule(&all, &opts).expect("schedule").iter().collect();
     assert!(
         plan.windows(2).all(|p| p[0].at() <= p[1].at()),
         "sorted by time"
@@ -480,4 +483,21 @@ fn replay_schedule_follows_recorded_timing() {
     assert!(schedule(&[], &PlayOptions::default())
         .expect("empty")
         .is_empty());
+    // a tiny rate with /clock: planned at once, ticks generated lazily (10 ms of bag time would
+    // be 4e10 ticks at rate 1e-9 and 40 Hz)
+    let t = std::time::Instant::now();
+    let tiny = PlayOptions {
+        rate: 1e-9,
+        clock_hz: Some(40.0),
+        ..PlayOptions::default()
+    };
+    let plan = schedule(&all, &tiny).expect("tiny rate");
+    let first: Vec<PlayItem> = plan.iter().take(100).collect();
+    assert_eq!(first.len(), 100);
+    let ticks = first
+        .iter()
+        .filter(|i| matches!(i, PlayItem::Clock { .. }))
+        .count();
+    assert!(ticks >= 90, "{ticks} ticks in the first 100 items");
+    assert!(t.elapsed() < std::time::Duration::from_secs(2));
 }

@@ -45,6 +45,26 @@ impl Default for ArchiveOptions {
     }
 }
 
+impl ArchiveOptions {
+    /// Checks the options: size within 200..=4096 × 150..=4096 px, at most 20 strobes, the
+    /// strobe interval by [`crate::check_strobe_interval`] over `eval.duration_s`.
+    pub fn validate(&self) -> Result<(), RenderError> {
+        if !(200..=4096).contains(&self.width) || !(150..=4096).contains(&self.height) {
+            return Err(RenderError::Options(format!(
+                "archive picture size must be within 200..=4096 × 150..=4096 px, got {}x{}",
+                self.width, self.height
+            )));
+        }
+        if self.top > 20 {
+            return Err(RenderError::Options(format!(
+                "at most 20 strobes, got {}",
+                self.top
+            )));
+        }
+        crate::check_strobe_interval(self.every_s, self.eval.duration_s)
+    }
+}
+
 /// Writes a PNG of `archive`'s heat map with, for its `opts.top` best elites (ranked by fitness,
 /// numbered on the map), a strobe of their gait on `terrain`; returns its size in px.
 pub fn archive_png<W: Write>(
@@ -59,24 +79,7 @@ pub fn archive_png<W: Write>(
             archive.shape().len()
         )));
     }
-    if !(200..=4096).contains(&opts.width) || !(150..=4096).contains(&opts.height) {
-        return Err(RenderError::Options(format!(
-            "archive picture size must be within 200..=4096 × 150..=4096 px, got {}x{}",
-            opts.width, opts.height
-        )));
-    }
-    if opts.top > 20 {
-        return Err(RenderError::Options(format!(
-            "at most 20 strobes, got {}",
-            opts.top
-        )));
-    }
-    if !(opts.every_s.is_finite() && opts.every_s > 0.0) {
-        return Err(RenderError::Options(format!(
-            "strobe interval must be > 0 s, got {}",
-            opts.every_s
-        )));
-    }
+    opts.validate()?;
     ensure_font()?;
     let mut elites: Vec<_> = archive.elites().collect();
     elites.sort_by(|a, b| b.fitness.total_cmp(&a.fitness).then(a.cell.cmp(&b.cell)));

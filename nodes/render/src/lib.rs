@@ -43,7 +43,9 @@ pub use archive::{archive_png, ArchiveOptions};
 pub use draw::frame_rgb;
 pub use gif_out::gif;
 pub use report::{render_report_gifs, ReportGif};
-pub use strobe::{strobe_png, StrobeOptions};
+pub use strobe::{
+    check_strobe_interval, strobe_png, StrobeOptions, MAX_STROBE_OUTLINES, MIN_STROBE_INTERVAL_S,
+};
 pub use svg_out::svg;
 
 /// Why a picture could not be made.

@@ -21,6 +21,47 @@ pub struct StrobeOptions {
     pub title: Option<String>,
 }
 
+/// The shortest interval between two outlines: one simulation step (dt = 1/60 s); a shorter one
+/// would only repeat frames.
+pub const MIN_STROBE_INTERVAL_S: f64 = 1.0 / 60.0;
+
+/// The most outlines a strobe may have (more is a smear, and costs time and memory).
+pub const MAX_STROBE_OUTLINES: u64 = 2000;
+
+/// Checks a strobe interval for a run of `duration_s` seconds: at least
+/// [`MIN_STROBE_INTERVAL_S`], at most [`MAX_STROBE_OUTLINES`] outlines.
+pub fn check_strobe_interval(every_s: f64, duration_s: f64) -> Result<(), RenderError> {
+    // a little slack so that 1/60 typed as 0.016667 or computed as 1.0 / 60.0 passes
+    if !(every_s.is_finite() && every_s >= MIN_STROBE_INTERVAL_S * (1.0 - 1e-4)) {
+        return Err(RenderError::Options(format!(
+            "strobe interval must be at least 1/60 s (one simulation step), got {every_s}"
+        )));
+    }
+    let outlines = (duration_s.max(0.0) / every_s).floor() + 1.0;
+    let few_enough = outlines <= MAX_STROBE_OUTLINES as f64;
+    if !few_enough {
+        return Err(RenderError::Options(format!(
+            "a strobe every {every_s} s over {duration_s} s has {outlines} outlines, at most \
+             {MAX_STROBE_OUTLINES} (a longer interval or a shorter run)"
+        )));
+    }
+    Ok(())
+}
+
+impl StrobeOptions {
+    /// Checks the options for a run of `duration_s` seconds: width 64..=8192 px, the interval
+    /// by [`check_strobe_interval`].
+    pub fn validate(&self, duration_s: f64) -> Result<(), RenderError> {
+        if !(64..=8192).contains(&self.width) {
+            return Err(RenderError::Options(format!(
+                "strobe width must be within 64..=8192 px, got {}",
+                self.width
+            )));
+        }
+        check_strobe_interval(self.every_s, duration_s)
+    }
+}
+
 impl Default for StrobeOptions {
     /// 1200 px wide, an outline every second, the default title.
     fn default() -> Self {
@@ -32,14 +73,16 @@ impl Default for StrobeOptions {
     }
 }
 
-/// The outline times: 0, k, 2k, … up to the trace's end (the last frame included).
+/// The outline times: 0, k, 2k, … up to the trace's end (the last frame included). The callers
+/// check `every_s` first ([`check_strobe_interval`]); the loop is bounded whatever it is.
 fn strobe_frames(trace: &Trace, every_s: f64) -> Vec<&TraceFrame> {
     let end = trace.frames.last().map_or(0.0, |f| f.t_s);
     let mut out = Vec::new();
     let mut j = 0usize;
     loop {
         let t = j as f64 * every_s;
-        if t > end + 1e-9 {
+        let before_end = t <= end + 1e-9;
+        if !before_end || j as u64 > MAX_STROBE_OUTLINES {
             break;
         }
         if let Some(f) = frame_at(trace, t) {
@@ -192,18 +235,7 @@ pub fn strobe_png<W: Write>(
     opts: &StrobeOptions,
     w: W,
 ) -> Result<(u32, u32), RenderError> {
-    if !(64..=8192).contains(&opts.width) {
-        return Err(RenderError::Options(format!(
-            "strobe width must be within 64..=8192 px, got {}",
-            opts.width
-        )));
-    }
-    if !(opts.every_s.is_finite() && opts.every_s > 0.0) {
-        return Err(RenderError::Options(format!(
-            "strobe interval must be > 0 s, got {}",
-            opts.every_s
-        )));
-    }
+    opts.validate(trace.frames.last().map_or(0.0, |f| f.t_s))?;
     ensure_font()?;
     let frames = strobe_frames(trace, opts.every_s);
     if frames.is_empty() {

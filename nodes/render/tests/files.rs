@@ -313,3 +313,56 @@ fn bad_inputs_are_errors_not_panics() {
         Err(RenderError::Archive(_))
     ));
 }
+
+#[test]
+fn strobe_intervals_and_sizes_are_bounded() {
+    let terrain = Terrain::parse("flat").unwrap();
+    let tr = trace(&terrain, 2.0);
+    let mut sink = Vec::new();
+    let t = std::time::Instant::now();
+    // below one simulation step, or too many outlines: an error at once, no loop over 1e12 frames
+    for every_s in [1e-12, 0.0, -1.0, f64::NAN, 0.01] {
+        let o = StrobeOptions {
+            every_s,
+            ..StrobeOptions::default()
+        };
+        assert!(
+            matches!(
+                vsr_render::strobe_png(&tr, &terrain, &o, &mut sink),
+                Err(RenderError::Options(_))
+            ),
+            "{every_s}"
+        );
+        let a = ArchiveOptions {
+            every_s,
+            ..ArchiveOptions::default()
+        };
+        assert!(
+            matches!(a.validate(), Err(RenderError::Options(_))),
+            "{every_s}"
+        );
+    }
+    assert!(t.elapsed() < std::time::Duration::from_secs(1));
+    // one step is the shortest interval
+    assert!(vsr_render::check_strobe_interval(1.0 / 60.0, 25.0).is_ok());
+    assert!(vsr_render::check_strobe_interval(vsr_render::MIN_STROBE_INTERVAL_S, 25.0).is_ok());
+    // at most MAX_STROBE_OUTLINES outlines
+    assert!(vsr_render::check_strobe_interval(1.0, 1999.0).is_ok());
+    assert!(vsr_render::check_strobe_interval(1.0, 2000.0).is_err());
+    // sizes are checked before anything is drawn
+    let o = StrobeOptions {
+        width: 10,
+        ..StrobeOptions::default()
+    };
+    assert!(matches!(o.validate(25.0), Err(RenderError::Options(_))));
+    let a = ArchiveOptions {
+        width: 100,
+        ..ArchiveOptions::default()
+    };
+    assert!(matches!(a.validate(), Err(RenderError::Options(_))));
+    let a = ArchiveOptions {
+        top: 21,
+        ..ArchiveOptions::default()
+    };
+    assert!(matches!(a.validate(), Err(RenderError::Options(_))));
+}

@@ -58,13 +58,14 @@ impl Shutdown {
     }
 }
 
-/// `VSR_RUN_SECS` as a duration (used by tests so every node exits by itself).
+/// `VSR_RUN_SECS` as a duration (used by tests so every node exits by itself); a value that is not
+/// a positive number of seconds a `Duration` can hold is ignored.
 pub fn run_limit_from_env() -> Option<Duration> {
     std::env::var("VSR_RUN_SECS")
         .ok()
         .and_then(|s| s.trim().parse::<f64>().ok())
-        .filter(|s| s.is_finite() && *s > 0.0)
-        .map(Duration::from_secs_f64)
+        .filter(|s| *s > 0.0)
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
 }
 
 /// Waits for SIGINT, SIGTERM, the time limit or `shutdown` and then triggers `shutdown`.

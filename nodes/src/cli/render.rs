@@ -1,8 +1,6 @@
 //! `vsr render`: a gait as an animated GIF, an animated SVG or a strobe PNG; an archive as a heat
 //! map with strobes of its best elites.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
@@ -100,7 +98,8 @@ pub struct RenderArgs {
         allow_hyphen_values = true
     )]
     pub view: f64,
-    /// Seconds between two outlines of a strobe (default 2.5 s).
+    /// Seconds between two outlines of a strobe (default 2.5 s; at least 1/60 s, one simulation
+    /// step, and at most 2000 outlines over the run).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub every: Option<f64>,
     /// How many of the archive's best elites get a strobe.
@@ -132,10 +131,11 @@ fn format_of(path: &Path) -> CliResult<Format> {
     }
 }
 
-fn create(path: &Path) -> CliResult<BufWriter<File>> {
-    File::create(path)
-        .map(BufWriter::new)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", path.display())))
+/// Writes the finished picture: nothing is created before every option was checked and the
+/// picture was made, so a bad option or a failed render leaves no file behind.
+fn write_out(path: &Path, bytes: &[u8]) -> CliResult {
+    std::fs::write(path, bytes)
+        .map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))
 }
 
 fn render_err(e: vsr_render::RenderError) -> CliError {
@@ -145,17 +145,19 @@ fn render_err(e: vsr_render::RenderError) -> CliError {
     }
 }
 
-fn positive(name: &str, v: f64) -> CliResult<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CliError::input(format!(
-            "{name} must be a positive number, got {v}"
-        )))
-    }
+/// The default strobe interval of a PNG, s.
+const STROBE_EVERY_S: f64 = 2.5;
+
+/// `--every`: at least one simulation step (1/60 s) and at most
+/// [`vsr_render::MAX_STROBE_OUTLINES`] outlines over the run.
+fn check_every(every: f64, duration_s: f64) -> CliResult {
+    vsr_render::check_strobe_interval(every, duration_s).map_err(|e| match e {
+        vsr_render::RenderError::Options(m) => CliError::input(format!("--every {every}: {m}")),
+        other => render_err(other),
+    })
 }
 
-/// Run `vsr render`.
+/// Run `vsr render`. Every option is checked before anything is simulated or written.
 pub fn run(args: &RenderArgs) -> CliResult {
     if let Some(dir) = &args.report {
         return report(args, dir);
@@ -171,7 +173,7 @@ pub fn run(args: &RenderArgs) -> CliResult {
         ..EvalConfig::default()
     };
     if let Some(e) = args.every {
-        positive("--every", e)?;
+        check_every(e, cfg.duration_s)?;
     }
 
     if let Some(path) = &args.archive {
@@ -179,17 +181,6 @@ pub fn run(args: &RenderArgs) -> CliResult {
             return Err(CliError::input(format!(
                 "--archive draws a PNG: --out {} must end in .png",
                 out.display()
-            )));
-        }
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::input(format!("cannot read archive {}: {e}", path.display())))?;
-        let archive = optim::GridArchive::from_json(&text)
-            .map_err(|e| CliError::input(format!("bad archive {}: {e}", path.display())))?;
-        if archive.shape().len() != 2 {
-            return Err(CliError::input(format!(
-                "archive {} has {} axes; the heat map needs 2",
-                path.display(),
-                archive.shape().len()
             )));
         }
         let defaults = ArchiveOptions::default();
@@ -201,10 +192,22 @@ pub fn run(args: &RenderArgs) -> CliResult {
             eval: cfg,
             ..defaults
         };
-        let mut w = create(out)?;
+        opts.validate().map_err(render_err)?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::input(format!("cannot read archive {}: {e}", path.display())))?;
+        let archive = optim::GridArchive::from_json(&text)
+            .map_err(|e| CliError::input(format!("bad archive {}: {e}", path.display())))?;
+        if archive.shape().len() != 2 {
+            return Err(CliError::input(format!(
+                "archive {} has {} axes; the heat map needs 2",
+                path.display(),
+                archive.shape().len()
+            )));
+        }
+        let mut bytes = Vec::new();
         let (pw, ph) =
-            vsr_render::archive_png(&archive, &terrain, &opts, &mut w).map_err(render_err)?;
-        w.flush()?;
+            vsr_render::archive_png(&archive, &terrain, &opts, &mut bytes).map_err(render_err)?;
+        write_out(out, &bytes)?;
         println!(
             "wrote {} ({pw}x{ph} px, {} elites, top {} re-simulated on {})",
             out.display(),
@@ -229,14 +232,20 @@ pub fn run(args: &RenderArgs) -> CliResult {
         view_width_m: args.view,
         camera: args.camera.into(),
     };
+    let strobe = StrobeOptions {
+        width: args.width.unwrap_or(1200),
+        every_s: args.every.unwrap_or(STROBE_EVERY_S),
+        title: None,
+    };
     // check the options before simulating
     let opts = match format {
         Format::Gif => Some(anim(320, 200)),
         Format::Svg => Some(anim(640, 400)),
         Format::Png => None,
     };
-    if let Some(o) = &opts {
-        o.validate().map_err(render_err)?;
+    match &opts {
+        Some(o) => o.validate().map_err(render_err)?,
+        None => strobe.validate(cfg.duration_s).map_err(render_err)?,
     }
     let trace = vsr_render::simulate(&genome, &terrain, &cfg)
         .map_err(|e| CliError::Runtime(anyhow::anyhow!("{e}")))?;
@@ -244,15 +253,16 @@ pub fn run(args: &RenderArgs) -> CliResult {
         (Some(a), Some(b)) => b.centre[0] - a.centre[0],
         _ => 0.0,
     };
-    let mut w = create(out)?;
+    let mut bytes = Vec::new();
     let what = match (format, opts) {
         (Format::Gif, Some(o)) => {
-            let n = vsr_render::gif(&trace, &terrain, &o, &mut w).map_err(render_err)?;
+            let n = vsr_render::gif(&trace, &terrain, &o, &mut bytes).map_err(render_err)?;
             format!("{}x{} px, {n} frames at {} fps", o.width, o.height, o.fps)
         }
         (Format::Svg, Some(o)) => {
-            let s = vsr_render::svg(&trace, &terrain, &o).map_err(render_err)?;
-            w.write_all(s.as_bytes())?;
+            bytes = vsr_render::svg(&trace, &terrain, &o)
+                .map_err(render_err)?
+                .into_bytes();
             format!(
                 "{}x{} px, {} frames at {} fps",
                 o.width,
@@ -262,17 +272,12 @@ pub fn run(args: &RenderArgs) -> CliResult {
             )
         }
         _ => {
-            let o = StrobeOptions {
-                width: args.width.unwrap_or(1200),
-                every_s: args.every.unwrap_or(2.5),
-                title: None,
-            };
-            let (pw, ph) =
-                vsr_render::strobe_png(&trace, &terrain, &o, &mut w).map_err(render_err)?;
-            format!("{pw}x{ph} px, an outline every {} s", o.every_s)
+            let (pw, ph) = vsr_render::strobe_png(&trace, &terrain, &strobe, &mut bytes)
+                .map_err(render_err)?;
+            format!("{pw}x{ph} px, an outline every {} s", strobe.every_s)
         }
     };
-    w.flush()?;
+    write_out(out, &bytes)?;
     println!(
         "wrote {} ({what}); terrain {}, Δx {:+.3} m in {} s",
         out.display(),

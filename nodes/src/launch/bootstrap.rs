@@ -19,6 +19,10 @@ use crate::node::common::names;
 /// How long the launcher waits for the repertoire and optimiser services to appear.
 const SERVICE_WAIT: Duration = Duration::from_secs(90);
 
+/// Pause between creating a client (and its service-event writer) and its first call, so that a
+/// running recorder has matched the writer (discovery on one host takes milliseconds).
+const EVENT_WRITER_GRACE: Duration = Duration::from_secs(1);
+
 /// The line that tells scripts the suite is up.
 pub const SERVING: &str = "serving";
 
@@ -129,6 +133,10 @@ pub async fn bootstrap_and_serve(
                 SERVICE_WAIT,
             )
             .await?;
+            // The wait created our client's service-event writer (REQUEST_SENT /
+            // RESPONSE_RECEIVED); give the recorder a moment to match it, so the bag has both
+            // sides of the bootstrap calls.
+            tokio::time::sleep(EVENT_WRITER_GRACE).await;
             Ok(())
         })
         .await?;

@@ -257,6 +257,13 @@ pub fn run_call(args: Vec<String>) -> Result<(), CliError> {
             }
         },
     };
+    if let Some(secs) = parsed.timeout {
+        if !(secs > 0.0 && secs < 1e9) {
+            return Err(CliError::input(format!(
+                "call: --timeout {secs}: must be a positive number of seconds below 1e9"
+            )));
+        }
+    }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

@@ -51,13 +51,10 @@ pub fn run_bag(argv: Vec<String>) -> Result<(), CliError> {
                 return Ok(());
             }
             _ => {
-                let text = e.to_string();
-                let line = text
-                    .lines()
-                    .find(|l| !l.trim().is_empty())
-                    .unwrap_or("bad arguments")
-                    .trim_start_matches("error: ");
-                return Err(CliError::input(format!("bag: {line}")));
+                return Err(CliError::input(format!(
+                    "bag: {}",
+                    crate::cli::error::clap_one_line(&e)
+                )));
             }
         },
     };

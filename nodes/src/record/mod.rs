@@ -19,4 +19,4 @@ pub mod types;
 
 pub use cli::{run_bag, run_bag_args, BagArgs, BagCommand};
 pub use player::{play, PlayArgs, PlaySummary};
-pub use recorder::{record, run_record, RecordArgs, RecordSummary};
+pub use recorder::{record, run_record, run_record_cli, RecordArgs, RecordSummary};

@@ -8,7 +8,10 @@
 //! (REQUEST_SENT events, or REQUEST_RECEIVED where no client side was recorded) **to the live
 //! server** through a client of the service's type, as `ros2 bag play
 //! --publish-service-requests` does; the `_service_event` messages themselves are not
-//! republished. At the end the writers wait (≤ 2 s) for reliable readers to acknowledge.
+//! republished (the player's clients publish their own REQUEST_SENT / RESPONSE_RECEIVED
+//! events). At the end the writers wait (≤ 2 s) for reliable readers to acknowledge. Clock
+//! ticks are generated as playback goes (`vsr_bag::Plan::iter`), so `--rate 1e-9 --clock`
+//! starts at once and stops at the first SIGINT/SIGTERM.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -40,7 +43,7 @@ pub struct PlayArgs {
     /// Play again and again until interrupted.
     #[arg(long, short = 'l', name = "loop")]
     pub loop_: bool,
-    /// Publish /clock with the bag time, at HZ (default 40).
+    /// Publish /clock with the bag time, at HZ of wall time (default 40, at most 1000).
     #[arg(
         long,
         num_args = 0..=1,
@@ -55,7 +58,8 @@ pub struct PlayArgs {
     /// Send the recorded service requests to the live servers.
     #[arg(long)]
     pub services: bool,
-    /// Seconds to wait after creating the publishers (discovery), before the first message.
+    /// Seconds to wait after creating the publishers (discovery), before the first message
+    /// (at least 1 with --services: our clients' service-event writers must be matched first).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub delay: f64,
     /// After the delay, wait (at most 30 s) until every topic has a matched subscriber, plus
@@ -105,18 +109,28 @@ fn dds_qos(c: &ChannelInfo) -> QosPolicies {
     QosPolicies::from(ros2_client::QosProfile::from(&q))
 }
 
+/// The longest `--delay`, s (about 31 years: anything longer is a typo).
+pub const MAX_DELAY_S: f64 = 1e9;
+
+/// `--delay` as a duration: a number of seconds in [0, [`MAX_DELAY_S`]).
+fn delay_of(secs: f64) -> Result<Duration, CliError> {
+    if (0.0..MAX_DELAY_S).contains(&secs) {
+        if let Ok(d) = Duration::try_from_secs_f64(secs) {
+            return Ok(d);
+        }
+    }
+    Err(CliError::input(format!(
+        "--delay {secs}: must be a number of seconds >= 0 and below {MAX_DELAY_S:e}"
+    )))
+}
+
 fn runtime(e: impl std::fmt::Display) -> CliError {
     CliError::Runtime(anyhow::anyhow!("{e}"))
 }
 
 /// Plays `args.bag`; bag and option problems are [`CliError::Input`].
 pub fn play(args: &PlayArgs, ros_argv: &[String]) -> Result<PlaySummary, CliError> {
-    if !(args.delay.is_finite() && args.delay >= 0.0) {
-        return Err(CliError::input(format!(
-            "--delay {}: must be >= 0",
-            args.delay
-        )));
-    }
+    delay_of(args.delay)?;
     let reader = BagReader::open(&args.bag).map_err(CliError::input)?;
     let messages = reader.messages().map_err(CliError::input)?;
     let opts = PlayOptions {
@@ -141,7 +155,7 @@ async fn play_async(
     messages: &[BagMessage],
     opts: &PlayOptions,
 ) -> Result<PlaySummary, CliError> {
-    let items = schedule(messages, opts).map_err(CliError::input)?;
+    let plan = schedule(messages, opts).map_err(CliError::input)?;
     let spec = NodeSpec {
         namespace: "/vsr".into(),
         name: "player".into(),
@@ -157,7 +171,7 @@ async fn play_async(
         .map_err(|e| runtime(format!("DDS: {e:?}")))?;
     let mut writers: HashMap<String, RawWriter> = HashMap::new();
     let mut replayers: HashMap<String, Arc<dyn Replayer>> = HashMap::new();
-    for item in &items {
+    for item in plan.items() {
         match item {
             PlayItem::Message { msg, .. } => {
                 let c = &msg.channel;
@@ -225,7 +239,7 @@ async fn play_async(
     let stop = Shutdown::new();
     let stop2 = stop.clone();
     let signals = tokio::spawn(async move { shutdown::wait_for_stop(&stop2, None).await });
-    let delay = Duration::from_secs_f64(args.delay);
+    let delay = delay_of(args.delay)?;
     let t_wait = Instant::now();
     for r in replayers.values() {
         let left = delay
@@ -236,9 +250,17 @@ async fn play_async(
                 .warn("a replayed service has no server (yet); requests may be lost");
         }
     }
+    // Our clients publish their REQUEST_SENT / RESPONSE_RECEIVED events from writers created by
+    // the waits above: give a running recorder a second to match them before the first request
+    // (on loopback discovery takes milliseconds; a call can take less).
+    let start_after = if replayers.is_empty() {
+        delay
+    } else {
+        delay.max(Duration::from_secs(1))
+    };
     tokio::select! {
         _ = stop.wait() => {},
-        _ = tokio::time::sleep(delay.saturating_sub(t_wait.elapsed())) => {},
+        _ = tokio::time::sleep(start_after.saturating_sub(t_wait.elapsed())) => {},
     }
     if args.wait_for_subscribers {
         // A subscriber per topic in the DDS graph (RustDDS has no matched-subscription query).
@@ -268,10 +290,16 @@ async fn play_async(
     let mut warned_be = false;
     'outer: loop {
         let t0 = tokio::time::Instant::now();
-        for item in &items {
+        // Clock ticks are generated as the plan is walked: a tiny --rate plans nothing ahead.
+        for item in plan.iter() {
+            // An offset beyond any instant (a tiny --rate) is never reached: wait for the stop.
+            let Some(due) = t0.checked_add(item.at()) else {
+                stop.wait().await;
+                break 'outer;
+            };
             tokio::select! {
                 _ = stop.wait() => break 'outer,
-                _ = tokio::time::sleep_until(t0 + item.at()) => {},
+                _ = tokio::time::sleep_until(due) => {},
             }
             match item {
                 PlayItem::Message { msg, .. } => {
@@ -303,7 +331,7 @@ async fn play_async(
                 PlayItem::Clock { time, .. } => {
                     if let Some(w) = &clock_writer {
                         let data =
-                            vsr_msgs::cdr::encode(&vsr_msgs::rosgraph_msgs::Clock { clock: *time })
+                            vsr_msgs::cdr::encode(&vsr_msgs::rosgraph_msgs::Clock { clock: time })
                                 .map_err(runtime)?;
                         if w.write(RawCdr { data }, None).is_ok() {
                             summary.clock_ticks += 1;
@@ -326,7 +354,7 @@ async fn play_async(
             }
         }
         summary.loops += 1;
-        if !args.loop_ || items.is_empty() {
+        if !args.loop_ || plan.is_empty() {
             break;
         }
     }
@@ -339,6 +367,15 @@ async fn play_async(
             r = h => r.unwrap_or(false),
         };
         summary.service_responses += u64::from(answered);
+    }
+    if summary.service_requests > 0 && !stop.is_triggered() {
+        // Our clients publish REQUEST_SENT / RESPONSE_RECEIVED service events (reliable, but
+        // volatile and not awaited): give the last ones a moment to leave before the process
+        // and its DDS writers go away, so a recorder sees every one.
+        tokio::select! {
+            _ = stop.wait() => {},
+            _ = tokio::time::sleep(Duration::from_millis(500)) => {},
+        }
     }
     signals.abort();
     Ok(summary)

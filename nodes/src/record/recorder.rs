@@ -4,7 +4,9 @@
 //! to any newly discovered `/vsr/...` topic or `<service>/_service_event` topic whose type
 //! `vsr_msgs` defines. Reader QoS follows the publishers (reliable only if they all are,
 //! transient-local only if they all are), with a deep history so a full-rate publisher is not
-//! dropped. A topic's channel is added to the bag with its first message, with one offered QoS
+//! dropped; a known latched topic (`/vsr/gait`, `/vsr/terrain`) gets a transient-local reader,
+//! so a late or restarted recorder still gets the last message, plus a volatile one for
+//! volatile publishers (each message is written once). A topic's channel is added to the bag with its first message, with one offered QoS
 //! profile per discovered publisher (reliability and durability from discovery; history and
 //! depth from the known list, else `unknown`/0 as rosbag2 writes for unknown history).
 //! Each sample's DDS sequence number is tracked per publisher: a gap is a dropped message and
@@ -33,6 +35,7 @@ use vsr_ros::{shutdown, NodeSpec, RosNode, Shutdown};
 
 use super::raw::{timestamp_ns, RawAdapter, RawCdr};
 use super::types::{known_topics, ros_type_of_dds, service_kind_of, ServiceKind};
+use crate::cli::CliError;
 
 /// Options of `vsr record` (after any `--ros-args … --`).
 #[derive(Debug, Clone, Parser)]
@@ -51,7 +54,7 @@ pub struct RecordArgs {
     #[arg(long)]
     pub zstd: bool,
     /// Stop after this many seconds.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Record only the known topics (no graph discovery).
     #[arg(long)]
@@ -81,21 +84,73 @@ pub struct RecordSummary {
     pub stop: String,
 }
 
-/// Runs the recorder with the process arguments (without the program name).
+/// Runs the recorder with the process arguments (without the program name). Bad arguments get
+/// one line on stderr (`error: record: …`) and exit code 2, before any DDS, as every `vsr`
+/// command does; other failures are returned.
 pub fn run_record(argv: Vec<String>) -> anyhow::Result<()> {
+    match run_record_cli(argv) {
+        Ok(()) => Ok(()),
+        Err(CliError::Input(m)) => {
+            eprintln!("error: record: {m}");
+            std::process::exit(2)
+        }
+        Err(CliError::Runtime(e)) => Err(e),
+    }
+}
+
+/// [`run_record`] with bad input as [`CliError::Input`] (exit code 2) instead of an exit.
+pub fn run_record_cli(argv: Vec<String>) -> Result<(), CliError> {
     let ours = argv.iter().take_while(|a| *a != "--ros-args");
     if ours.clone().any(|a| a == "--help" || a == "-h") {
         use clap::CommandFactory;
         print!("{}", RecordArgs::command().render_help());
         return Ok(());
     }
+    parse_args(&argv).map_err(CliError::Input)?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()?;
     let summary = rt.block_on(record(argv))?;
-    println!("{}", serde_json::to_string(&summary)?);
+    println!(
+        "{}",
+        serde_json::to_string(&summary).map_err(|e| CliError::Runtime(e.into()))?
+    );
     Ok(())
+}
+
+/// The longest `--duration`, s (about 31 years; `vsr launch` has the same bound).
+pub const MAX_DURATION_S: f64 = 1e9;
+
+/// `--duration` as a duration: a positive number of seconds below [`MAX_DURATION_S`].
+pub fn duration_of(secs: f64) -> Result<Duration, String> {
+    if secs > 0.0 && secs < MAX_DURATION_S {
+        if let Ok(d) = Duration::try_from_secs_f64(secs) {
+            return Ok(d);
+        }
+    }
+    Err(format!(
+        "--duration {secs}: must be a positive number of seconds below {MAX_DURATION_S:e}"
+    ))
+}
+
+/// Parses and checks the recorder's arguments (`argv` may hold `--ros-args … --`) without
+/// touching DDS; the error is one line naming the problem.
+pub fn parse_args(argv: &[String]) -> Result<RecordArgs, String> {
+    let (_, rest) = vsr_ros::RosArgs::parse(argv).map_err(|e| e.to_string())?;
+    let args = RecordArgs::try_parse_from(std::iter::once("record".to_string()).chain(rest))
+        .map_err(|e| {
+            e.to_string()
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("bad arguments")
+                .trim_start_matches("error: ")
+                .to_string()
+        })?;
+    if let Some(d) = args.duration {
+        duration_of(d)?;
+    }
+    Ok(args)
 }
 
 /// `bags/<YYYY_MM_DD-HH_MM_SS>` (UTC), as `ros2 bag record` names its default output.
@@ -128,6 +183,17 @@ struct Topic {
     ros_type: String,
     service: Option<Box<dyn ServiceKind>>,
     history: Option<(History, u32)>,
+}
+
+/// One reader of a topic: (reliable, transient-local).
+type ReaderQos = (bool, bool);
+
+/// What the readers of one topic share: its bag channel (added with the first message) and the
+/// last sequence number seen from each publisher (gaps are lost messages).
+#[derive(Default)]
+struct TopicState {
+    channel: Option<ChannelId>,
+    last_seq: HashMap<GUID, i64>,
 }
 
 struct Recorder {
@@ -187,13 +253,16 @@ fn reader_qos(reliable: bool, transient_local: bool) -> QosPolicies {
 }
 
 impl Recorder {
-    /// Subscribes to `t` unless already subscribed; `qos` = what its publishers use.
-    fn subscribe(
-        self: &Arc<Self>,
-        t: Topic,
-        reliable: bool,
-        transient_local: bool,
-    ) -> anyhow::Result<()> {
+    /// Subscribes to `t` unless already subscribed, with one reader per entry of `readers`
+    /// (reliable?, transient-local?: what its publishers use).
+    ///
+    /// A latched topic gets two: a transient-local reader, which receives the latched
+    /// publishers' last message however late the recorder starts (or restarts), and a volatile
+    /// one for volatile publishers, which DDS does not match with a transient-local reader.
+    /// Readers of one topic read the participant's single cache of it, so each sees every
+    /// sample: with several readers a sample at or below its publisher's last sequence number
+    /// is a copy and is skipped, and the bag gets each message once.
+    fn subscribe(self: &Arc<Self>, t: Topic, readers: &[ReaderQos]) -> anyhow::Result<()> {
         if !self
             .subscribed
             .lock()
@@ -202,89 +271,101 @@ impl Recorder {
         {
             return Ok(());
         }
-        let qos = reader_qos(reliable, transient_local);
-        let dds_topic = self
-            .participant
-            .create_topic(
-                format!("rt{}", t.topic),
-                vsr_msgs::dds_type_name(&t.ros_type),
-                &qos,
-                TopicKind::NoKey,
-            )
-            .map_err(dds_err)?;
-        let reader = self
-            .subscriber
-            .create_simple_datareader_no_key::<RawCdr, RawAdapter>(&dds_topic, Some(qos))
-            .map_err(dds_err)?;
-        tracing::info!(
-            "recording {} ({}{})",
-            t.topic,
-            t.ros_type,
-            if reliable {
-                ", reliable"
-            } else {
-                ", best effort"
-            }
-        );
-        let me = Arc::clone(self);
-        let handle = tokio::spawn(async move {
-            let stream = reader.as_async_stream();
-            futures::pin_mut!(stream);
-            let mut channel: Option<ChannelId> = None;
-            let mut last_seq: HashMap<GUID, i64> = HashMap::new();
-            loop {
-                let item = tokio::select! {
-                    _ = me.stop.wait() => break,
-                    item = stream.next() => item,
-                };
-                let dcc = match item {
-                    None => break,
-                    Some(Err(e)) => {
-                        tracing::warn!("{}: read error {e:?}", t.topic);
-                        continue;
-                    }
-                    Some(Ok(d)) => d,
-                };
-                let log_time = vsr_bag::now_ns();
-                let seq = i64::from(dcc.sequence_number);
-                if let Some(prev) = last_seq.insert(dcc.writer_guid, seq) {
-                    if seq > prev + 1 {
-                        *me.gaps
-                            .lock()
-                            .unwrap_or_else(|e| e.into_inner())
-                            .entry(t.topic.clone())
-                            .or_default() += (seq - prev - 1) as u64;
-                    }
+        let t = Arc::new(t);
+        let state = Arc::new(Mutex::new(TopicState::default()));
+        let dedup = readers.len() > 1;
+        for &(reliable, transient_local) in readers {
+            let qos = reader_qos(reliable, transient_local);
+            let dds_topic = self
+                .participant
+                .create_topic(
+                    format!("rt{}", t.topic),
+                    vsr_msgs::dds_type_name(&t.ros_type),
+                    &qos,
+                    TopicKind::NoKey,
+                )
+                .map_err(dds_err)?;
+            let reader = self
+                .subscriber
+                .create_simple_datareader_no_key::<RawCdr, RawAdapter>(&dds_topic, Some(qos))
+                .map_err(dds_err)?;
+            tracing::info!(
+                "recording {} ({}, {}, {})",
+                t.topic,
+                t.ros_type,
+                if reliable { "reliable" } else { "best effort" },
+                if transient_local {
+                    "transient local"
+                } else {
+                    "volatile"
                 }
-                let publish_time = dcc
-                    .write_options
-                    .source_timestamp()
-                    .and_then(timestamp_ns)
-                    .unwrap_or(log_time);
-                let ch = match channel {
-                    Some(c) => c,
-                    None => match me.add_channel(&t) {
-                        Ok(c) => *channel.insert(c),
-                        Err(e) => {
-                            tracing::error!("{}: cannot add to the bag: {e:#}", t.topic);
-                            break;
+            );
+            let me = Arc::clone(self);
+            let t = Arc::clone(&t);
+            let state = Arc::clone(&state);
+            let handle = tokio::spawn(async move {
+                let stream = reader.as_async_stream();
+                futures::pin_mut!(stream);
+                loop {
+                    let item = tokio::select! {
+                        _ = me.stop.wait() => break,
+                        item = stream.next() => item,
+                    };
+                    let dcc = match item {
+                        None => break,
+                        Some(Err(e)) => {
+                            tracing::warn!("{}: read error {e:?}", t.topic);
+                            continue;
                         }
-                    },
-                };
-                if let Err(e) = me
-                    .writer
-                    .write_cdr(ch, &dcc.sample.data, log_time, publish_time)
-                {
-                    if me.write_errors.fetch_add(1, Ordering::Relaxed) == 0 {
-                        tracing::error!("{}: cannot write: {e}", t.topic);
+                        Some(Ok(d)) => d,
+                    };
+                    let log_time = vsr_bag::now_ns();
+                    let seq = i64::from(dcc.sequence_number);
+                    let ch = {
+                        let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
+                        match st.last_seq.get(&dcc.writer_guid).copied() {
+                            Some(prev) if dedup && seq <= prev => continue,
+                            Some(prev) if seq > prev + 1 => {
+                                *me.gaps
+                                    .lock()
+                                    .unwrap_or_else(|e| e.into_inner())
+                                    .entry(t.topic.clone())
+                                    .or_default() += (seq - prev - 1) as u64;
+                            }
+                            _ => {}
+                        }
+                        st.last_seq.insert(dcc.writer_guid, seq);
+                        match st.channel {
+                            Some(c) => c,
+                            None => match me.add_channel(&t) {
+                                Ok(c) => *st.channel.insert(c),
+                                Err(e) => {
+                                    tracing::error!("{}: cannot add to the bag: {e:#}", t.topic);
+                                    break;
+                                }
+                            },
+                        }
+                    };
+                    let publish_time = dcc
+                        .write_options
+                        .source_timestamp()
+                        .and_then(timestamp_ns)
+                        .unwrap_or(log_time);
+                    if let Err(e) =
+                        me.writer
+                            .write_cdr(ch, &dcc.sample.data, log_time, publish_time)
+                    {
+                        if me.write_errors.fetch_add(1, Ordering::Relaxed) == 0 {
+                            tracing::error!("{}: cannot write: {e}", t.topic);
+                        }
                     }
                 }
-            }
-        });
-        self.tasks
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(handle);
+            });
+            self.tasks
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(handle);
+        }
         Ok(())
     }
 
@@ -371,7 +452,7 @@ impl Recorder {
             let pubs = publishers(&self.participant, &topic);
             let reliable = !pubs.is_empty() && pubs.iter().all(|p| p.0);
             let transient_local = !pubs.is_empty() && pubs.iter().all(|p| p.1);
-            if let Err(e) = self.subscribe(t, reliable, transient_local) {
+            if let Err(e) = self.subscribe(t, &[(reliable, transient_local)]) {
                 tracing::warn!("{topic}: cannot subscribe: {e:#}");
             }
         }
@@ -394,17 +475,12 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
         name: "recorder".into(),
         parameters: vec![],
     };
-    let (rn, rest) = RosNode::start(&spec, &argv)?;
-    let args = RecordArgs::try_parse_from(std::iter::once("record".to_string()).chain(rest))
-        .map_err(|e| {
-            anyhow::anyhow!(
-                "{}",
-                e.to_string().lines().next().unwrap_or("bad arguments")
-            )
-        })?;
-    if let Some(d) = args.duration {
-        anyhow::ensure!(d.is_finite() && d > 0.0, "--duration {d}: must be > 0");
-    }
+    let args = parse_args(&argv).map_err(|m| anyhow::anyhow!("{m}"))?;
+    let limit = match args.duration {
+        Some(d) => Some(duration_of(d).map_err(|m| anyhow::anyhow!("{m}"))?),
+        None => shutdown::run_limit_from_env(),
+    };
+    let (rn, _) = RosNode::start(&spec, &argv)?;
     let dir = args.out.clone().unwrap_or_else(default_bag_dir);
     let opts = BagWriterOptions {
         metadata_version: if args.humble {
@@ -445,6 +521,12 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
             ros2_client::qos::Reliability::Reliable { .. }
         );
         let tl = k.qos.durability == ros2_client::qos::Durability::TransientLocal;
+        // Latched topics: the latched history, and volatile publishers too (see `subscribe`).
+        let readers: &[ReaderQos] = if tl {
+            &[(reliable, true), (reliable, false)]
+        } else {
+            &[(reliable, false)]
+        };
         rec.subscribe(
             Topic {
                 topic: k.topic.to_string(),
@@ -452,8 +534,7 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
                 service: None,
                 history: Some(history_of(&k.qos)),
             },
-            reliable,
-            tl,
+            readers,
         )?;
     }
     rn.logger.info(format!("recording into {}", dir.display()));
@@ -472,10 +553,6 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
             }
         }))
     };
-    let limit = args
-        .duration
-        .map(Duration::from_secs_f64)
-        .or_else(shutdown::run_limit_from_env);
     let reason = shutdown::wait_for_stop(&stop, limit).await;
     if let Some(d) = discovery {
         let _ = d.await;

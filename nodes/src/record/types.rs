@@ -42,10 +42,12 @@ pub fn known_topics() -> Vec<KnownTopic> {
         ),
         t("/clock", vsr_msgs::rosgraph_msgs::Clock::TYPE, qos::clock()),
         t("/vsr/gait", vsr_msgs::Gait::TYPE, qos::latched()),
+        // Latched by the launcher (`launch::bootstrap`); `vsr call report-terrain` and ROS tools
+        // may publish it volatile: the recorder reads both (see `recorder`).
         t(
             "/vsr/terrain",
             vsr_msgs::TerrainReport::TYPE,
-            qos::ros_default(),
+            qos::latched(),
         ),
         t(
             "/vsr/optimisation_progress",
