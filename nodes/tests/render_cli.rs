@@ -247,6 +247,10 @@ fn bad_options_are_one_line_errors_and_leave_no_file() {
     let a = archive.to_str().expect("utf8");
     let (png, gif, svg) = (p("x.png"), p("x.gif"), p("x.svg"));
     let t = std::time::Instant::now();
+    // ground that does not reach under the robot's start
+    let short = p("short.csv");
+    std::fs::write(&short, "0,0\n10,0\n").expect("write");
+    input_error(&["--terrain-file", &short, "--out", &gif], "robot starts");
     // --every: at least one simulation step, at most 2000 outlines (was: a hang)
     input_error(&["--every", "1e-12", "--out", &png], "--every");
     input_error(&["--every", "0", "--out", &png], "1/60 s");

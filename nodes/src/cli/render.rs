@@ -175,6 +175,11 @@ pub fn run(args: &RenderArgs) -> CliResult {
     if let Some(e) = args.every {
         check_every(e, cfg.duration_s)?;
     }
+    super::eval::check_terrain_fits(
+        &terrain,
+        &cfg,
+        &super::eval::terrain_label(args.terrain.as_deref(), args.terrain_file.as_deref()),
+    )?;
 
     if let Some(path) = &args.archive {
         if format != Format::Png {
