@@ -79,6 +79,47 @@ where
         })
 }
 
+/// Time [`wait_for_event_readers`] gives a recorder's reader, once matched on our side, to
+/// match our event writer on its side.
+pub const EVENT_READER_GRACE: Duration = Duration::from_millis(500);
+
+/// For a client that lives for one call (`vsr call`): waits at most `max` until a recorder reads
+/// this client's service events. A recorder (a participant reading some `…/_service_event`
+/// topic) subscribes to the client's new event topic only once it has discovered the client's
+/// event writer, and its reader takes our samples only once it has matched our writer in turn;
+/// a call made before that has its REQUEST_SENT and RESPONSE_RECEIVED go to nobody. With no
+/// recorder on the graph it returns at once.
+pub async fn wait_for_event_readers(context: &Context, service: &str, max: Duration) {
+    let Some(ev) = crate::introspection::get(service, crate::introspection::Role::Client) else {
+        return;
+    };
+    let dp = context.domain_participant();
+    let ours = format!("rt{}", crate::introspection::event_topic(service));
+    let deadline = tokio::time::Instant::now() + max;
+    while tokio::time::Instant::now() < deadline {
+        let readers = dp.discovered_readers();
+        let recorder = readers.iter().any(|r| {
+            r.subscription_topic_data
+                .topic_name
+                .ends_with(crate::introspection::EVENT_TOPIC_SUFFIX)
+        });
+        if !recorder {
+            return;
+        }
+        let wanted = readers
+            .iter()
+            .filter(|r| r.subscription_topic_data.topic_name == ours)
+            .count();
+        if wanted > 0 && usize::try_from(ev.matched_readers()).unwrap_or(0) >= wanted {
+            // we have matched the recorder's reader; it must still learn of our new writer
+            // (discovery's other direction), or it drops what we write first
+            tokio::time::sleep(EVENT_READER_GRACE).await;
+            return;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
 /// Sends one request and waits at most `timeout` for its reply.
 pub async fn call<Req, Resp>(
     client: &Client<Req, Resp>,

@@ -17,6 +17,7 @@
 //! `VSR_SERVICE_INTROSPECTION` is `off`/`0`/`false` ([`enabled_from_env`]).
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use ros2_client::dds::rustdds::{
@@ -24,8 +25,8 @@ use ros2_client::dds::rustdds::{
     bytes::Bytes,
     no_key,
     policy::{Durability, History, Reliability},
-    CDRSerializerAdapter, DomainParticipant, QosPolicyBuilder, RepresentationIdentifier,
-    TopicDescription, TopicKind,
+    CDRSerializerAdapter, DataWriterStatus, DomainParticipant, QosPolicyBuilder,
+    RepresentationIdentifier, StatusEvented, TopicDescription, TopicKind,
 };
 use ros2_client::request_id::RmwRequestId;
 use serde::{Deserialize, Serialize};
@@ -132,6 +133,8 @@ pub struct Introspection {
     writer: no_key::DataWriter<Body, BodyAdapter>,
     service: String,
     role: Role,
+    /// Readers matched to `writer`, from its publication-matched status events.
+    matched: AtomicI32,
 }
 
 /// The DDS type name of a service's events: `pkg::srv::dds_::Srv_Event_`.
@@ -187,7 +190,24 @@ impl Introspection {
             writer,
             service: service.to_string(),
             role,
+            matched: AtomicI32::new(0),
         })
+    }
+
+    /// Readers of the event topic matched to this writer so far.
+    pub fn matched_readers(&self) -> i32 {
+        while let Some(st) = self.writer.try_recv_status() {
+            if let DataWriterStatus::PublicationMatched { current, .. } = st {
+                self.matched.store(current.count(), Ordering::Relaxed);
+            }
+        }
+        self.matched.load(Ordering::Relaxed)
+    }
+
+    /// Waits at most `max` for the matched readers to acknowledge every event written (before a
+    /// short-lived process exits). Returns whether they did.
+    pub fn flush(&self, max: std::time::Duration) -> bool {
+        self.writer.wait_for_acknowledgments(max).unwrap_or(false)
     }
 
     /// The service this reports for.
@@ -343,6 +363,19 @@ pub fn for_service(
             tracing::warn!("{e}");
             None
         }
+    }
+}
+
+/// [`Introspection::flush`] of every registered event writer, at most `max` each.
+pub fn flush_all(max: std::time::Duration) {
+    let all: Vec<Arc<Introspection>> = registry()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .values()
+        .cloned()
+        .collect();
+    for i in all {
+        i.flush(max);
     }
 }
 

@@ -334,7 +334,15 @@ where
     let _spin = rn.spawn_spinner()?;
     let client = rn.client::<Req, Resp>(service, "vsr_msgs", srv_type)?;
     vsr_ros::client::wait_for_service(&client, &rn.node, &rn.context, service, timeout).await?;
-    Ok(vsr_ros::client::call(&client, service, req, timeout).await?)
+    // this process makes one call: a running recorder is to see its client side too
+    vsr_ros::client::wait_for_event_readers(&rn.context, service, Duration::from_secs(2)).await;
+    let r = vsr_ros::client::call(&client, service, req, timeout).await;
+    // the process ends right after the call: a recorder acknowledges its service events first
+    let _ = tokio::task::spawn_blocking(|| {
+        vsr_ros::introspection::flush_all(Duration::from_millis(500))
+    })
+    .await;
+    Ok(r?)
 }
 
 async fn call_main(a: CallArgs, argv: Vec<String>) -> anyhow::Result<()> {
