@@ -72,3 +72,28 @@ pub fn clap_one_line(e: &clap::Error) -> String {
         line.to_string()
     }
 }
+
+/// Parses the words of a command that parses its own arguments (`vsr call`, `vsr bag`): `None`
+/// when clap printed the help or version (the command is done), a usage error as
+/// [`CliError::Input`] on one line prefixed by `prog` without its `vsr `.
+pub fn parse_words<P: clap::Parser>(
+    prog: &str,
+    words: impl IntoIterator<Item = String>,
+) -> Result<Option<P>, CliError> {
+    match P::try_parse_from(std::iter::once(prog.to_string()).chain(words)) {
+        Ok(p) => Ok(Some(p)),
+        Err(e) => match e.kind() {
+            clap::error::ErrorKind::DisplayHelp
+            | clap::error::ErrorKind::DisplayVersion
+            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                print!("{e}");
+                Ok(None)
+            }
+            _ => Err(CliError::input(format!(
+                "{}: {}",
+                prog.trim_start_matches("vsr "),
+                clap_one_line(&e)
+            ))),
+        },
+    }
+}

@@ -239,23 +239,8 @@ pub fn parse_genes(s: &str) -> anyhow::Result<Vec<f64>> {
 pub fn run_call(args: Vec<String>) -> Result<(), CliError> {
     let (_, rest) =
         vsr_ros::RosArgs::parse(&args).map_err(|e| CliError::input(format!("call: {e:#}")))?;
-    let parsed = match CallArgs::try_parse_from(std::iter::once("vsr call".to_string()).chain(rest))
-    {
-        Ok(p) => p,
-        Err(e) => match e.kind() {
-            clap::error::ErrorKind::DisplayHelp
-            | clap::error::ErrorKind::DisplayVersion
-            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-                print!("{e}");
-                return Ok(());
-            }
-            _ => {
-                return Err(CliError::input(format!(
-                    "call: {}",
-                    crate::cli::error::clap_one_line(&e)
-                )));
-            }
-        },
+    let Some(parsed) = crate::cli::error::parse_words::<CallArgs>("vsr call", rest)? else {
+        return Ok(());
     };
     if let Some(secs) = parsed.timeout {
         if !(secs > 0.0 && secs < 1e9) {

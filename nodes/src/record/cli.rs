@@ -41,22 +41,8 @@ pub fn run_bag(argv: Vec<String>) -> Result<(), CliError> {
         Some(i) => (argv[..i].to_vec(), argv[i..].to_vec()),
         None => (argv, Vec::new()),
     };
-    let args = match BagArgs::try_parse_from(std::iter::once("bag".to_string()).chain(ours)) {
-        Ok(a) => a,
-        Err(e) => match e.kind() {
-            clap::error::ErrorKind::DisplayHelp
-            | clap::error::ErrorKind::DisplayVersion
-            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-                print!("{e}");
-                return Ok(());
-            }
-            _ => {
-                return Err(CliError::input(format!(
-                    "bag: {}",
-                    crate::cli::error::clap_one_line(&e)
-                )));
-            }
-        },
+    let Some(args) = crate::cli::error::parse_words::<BagArgs>("bag", ours)? else {
+        return Ok(());
     };
     run_bag_args(&args, &ros)
 }
