@@ -128,41 +128,32 @@ pub enum CallCommand {
         /// a file of a repertoire store directory (which also says what it was trained on).
         #[arg(long)]
         file: PathBuf,
-        /// Training terrain (needed for a plain archive; a store file gives its own).
-        #[arg(long)]
-        terrain: Option<String>,
-        /// Archive id (default: the store file's id, else the file name without `.json`).
-        #[arg(long)]
-        id: Option<String>,
-        /// Algorithm that built it (default: the store file's, else map-elites).
-        #[arg(long)]
-        algorithm: Option<String>,
-        /// Seed of the run (default: the store file's, else 0).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Evaluations spent (default: the store file's, else 0).
-        #[arg(long)]
-        evaluations: Option<u64>,
-        /// Episode length of its evaluations, s (default: the store file's, else 25, the paper's).
-        #[arg(long = "episode-s")]
-        episode_s: Option<f64>,
+        /// What to set instead of the file's metadata.
+        #[command(flatten)]
+        overrides: StoreOverrides,
     },
 }
 
 /// What `store-archive` may override in the request built from a file.
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default, Clone, clap::Args)]
 pub struct StoreOverrides {
-    /// Training terrain.
+    /// Training terrain (needed for a plain archive; a store file gives its own).
+    #[arg(long)]
     pub terrain: Option<String>,
-    /// Archive id.
+    /// Archive id (default: the store file's id, else the file name without `.json`).
+    #[arg(long)]
     pub id: Option<String>,
-    /// Algorithm.
+    /// Algorithm that built it (default: the store file's, else map-elites).
+    #[arg(long)]
     pub algorithm: Option<String>,
-    /// Seed.
+    /// Seed of the run (default: the store file's, else 0).
+    #[arg(long)]
     pub seed: Option<u64>,
-    /// Evaluations.
+    /// Evaluations spent (default: the store file's, else 0).
+    #[arg(long)]
     pub evaluations: Option<u64>,
-    /// Episode length, s.
+    /// Episode length of its evaluations, s (default: the store file's, else 25, the paper's).
+    #[arg(long = "episode-s")]
     pub episode_s: Option<f64>,
 }
 
@@ -490,26 +481,10 @@ async fn call_main(a: CallArgs, argv: Vec<String>) -> anyhow::Result<()> {
             let h = r.message.clone();
             report(json, &r, r.ok, &r.message, h)
         }
-        CallCommand::StoreArchive {
-            file,
-            terrain,
-            id,
-            algorithm,
-            seed,
-            evaluations,
-            episode_s,
-        } => {
+        CallCommand::StoreArchive { file, overrides } => {
             let text = std::fs::read_to_string(&file)
                 .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", file.display()))?;
-            let o = StoreOverrides {
-                terrain,
-                id,
-                algorithm,
-                seed,
-                evaluations,
-                episode_s,
-            };
-            let req = store_request(&file, &text, o)?;
+            let req = store_request(&file, &text, overrides)?;
             let r: StoreArchiveResponse =
                 call_one(&mut rn, names::STORE_ARCHIVE, "StoreArchive", req, timeout).await?;
             let h = format!(
@@ -589,13 +564,11 @@ mod tests {
             "5",
         ])
         .expect("parse");
-        assert!(matches!(
-            a.command,
-            CallCommand::StoreArchive {
-                episode_s: Some(5.0),
-                ..
-            }
-        ));
+        let CallCommand::StoreArchive { overrides, .. } = a.command else {
+            panic!("not store-archive: {:?}", a.command);
+        };
+        assert_eq!(overrides.episode_s, Some(5.0));
+        assert_eq!(overrides.terrain.as_deref(), Some("spiky"));
         assert!(CallArgs::try_parse_from(["vsr call", "store-archive"]).is_err());
     }
 
