@@ -70,15 +70,40 @@ fn overlap_bits<V: Lanes>(a: &[V; 4], b: &[V; 4]) -> u32 {
         .le_zero_bits()
 }
 
-/// Whether every vertex of `p` lies strictly above the top edge of `q`: the separating-axis test
-/// of that edge, computed exactly as [`collide`] computes it, so that `collide(p, q)` would find
-/// this axis separating and return no contact (a square over a slope, inside the slope's box).
+/// Bits of the lanes where every vertex `v` lies strictly above the line n·x = o (a quad's top
+/// edge: n its outward normal, o = n·(x1, y1)): the separating-axis test of that edge, computed
+/// exactly as [`collide`] computes it, so that `collide` would find this axis separating and
+/// return no contact (a square over a slope, inside the slope's box). One lane ([`f64`]) for the
+/// narrow phase, all lanes at once for [`QuadLanes::clear_of`]: the same operations either way.
 #[inline(always)]
-fn above_top_edge(p: &Poly4, q: &crate::terrain::Quad) -> bool {
+fn above_edge_bits<V: Lanes>(n: [V; 2], o: V, v: &[[V; 2]; 4]) -> u32 {
+    let mut above = u32::MAX;
+    for w in v {
+        let d = n[0] * w[0] + n[1] * w[1] - o;
+        above &= V::bits(V::splat(0.0).lt(d));
+    }
+    above
+}
+
+/// `n·(x1, y1)` of a quad's top edge ([`above_edge_bits`]).
+#[inline(always)]
+fn edge_offset(q: &crate::terrain::Quad) -> f64 {
     let n = q.top_normal;
-    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
-    let o = dot(n, [q.x1, q.y1]);
-    p.v.iter().all(|&w| dot(n, w) - o > 0.0)
+    n[0] * q.x1 + n[1] * q.y1
+}
+
+/// The vertices of a square with centre `c`, rotation `r` = (cos θ, sin θ) and half-side `h`, in
+/// [`Poly4`] order; one lane for the narrow phase, all lanes for the valley's cull.
+#[inline(always)]
+fn square_vertices<V: Lanes>(c: [V; 2], r: [V; 2], h: f64) -> [[V; 2]; 4] {
+    let ux = [r[0] * h, r[1] * h];
+    let uy = [-r[1] * h, r[0] * h];
+    [
+        [c[0] - ux[0] - uy[0], c[1] - ux[1] - uy[1]],
+        [c[0] + ux[0] - uy[0], c[1] + ux[1] - uy[1]],
+        [c[0] + ux[0] + uy[0], c[1] + ux[1] + uy[1]],
+        [c[0] - ux[0] + uy[0], c[1] - ux[1] + uy[1]],
+    ]
 }
 
 /// One terrain quad per lane (each lane's own), for testing a square against it in all lanes at
@@ -101,24 +126,17 @@ impl<V: Lanes> QuadLanes<V> {
         self.top.set(l, q.y0.max(q.y1));
         self.n[0].set(l, q.top_normal[0]);
         self.n[1].set(l, q.top_normal[1]);
-        let n = q.top_normal;
-        self.o.set(l, n[0] * q.x1 + n[1] * q.y1);
+        self.o.set(l, edge_offset(q));
     }
 
     /// The lanes where the square `g` with vertices `v` ([`SquareGeom::vertices`]) gets no contact
     /// from this quad because the narrow phase would skip it: its box is beside or above the quad's
-    /// box, or every vertex is above the quad's top edge ([`above_top_edge`], computed with the
-    /// same operations in every lane).
+    /// box, or every vertex is above the quad's top edge ([`above_edge_bits`]).
     #[inline(always)]
     fn clear_of(&self, g: &SquareGeom<V>, v: &[[V; 2]; 4]) -> u32 {
         let beside = V::bits(self.x1.lt(g.aabb[0])) | V::bits(g.aabb[2].lt(self.x0));
         let over = V::bits(self.top.lt(g.aabb[1]));
-        let mut above = u32::MAX;
-        for w in v {
-            let d = self.n[0] * w[0] + self.n[1] * w[1] - self.o;
-            above &= V::bits(V::splat(0.0).lt(d));
-        }
-        beside | over | above
+        beside | over | above_edge_bits(self.n, self.o, v)
     }
 }
 
@@ -136,31 +154,16 @@ impl<V: Lanes> SquareGeom<V> {
     fn poly(&self, l: usize, h: f64) -> Poly4 {
         let c = [self.c[0].get(l), self.c[1].get(l)];
         let r = [self.r[0].get(l), self.r[1].get(l)];
-        let ux = [r[0] * h, r[1] * h];
-        let uy = [-r[1] * h, r[0] * h];
         Poly4 {
-            v: [
-                [c[0] - ux[0] - uy[0], c[1] - ux[1] - uy[1]],
-                [c[0] + ux[0] - uy[0], c[1] + ux[1] - uy[1]],
-                [c[0] + ux[0] + uy[0], c[1] + ux[1] + uy[1]],
-                [c[0] - ux[0] + uy[0], c[1] - ux[1] + uy[1]],
-            ],
+            v: square_vertices(c, r, h),
             n: [[r[1], -r[0]], [r[0], r[1]], [-r[1], r[0]], [-r[0], -r[1]]],
         }
     }
 
-    /// The polygon's vertices in every lane, with exactly the operations of [`SquareGeom::poly`].
+    /// The polygon's vertices in every lane ([`square_vertices`], as [`SquareGeom::poly`]).
     #[inline(always)]
     fn vertices(&self, h: f64) -> [[V; 2]; 4] {
-        let (c, r) = (self.c, self.r);
-        let ux = [r[0] * h, r[1] * h];
-        let uy = [-r[1] * h, r[0] * h];
-        [
-            [c[0] - ux[0] - uy[0], c[1] - ux[1] - uy[1]],
-            [c[0] + ux[0] - uy[0], c[1] + ux[1] - uy[1]],
-            [c[0] + ux[0] + uy[0], c[1] + ux[1] + uy[1]],
-            [c[0] - ux[0] + uy[0], c[1] - ux[1] + uy[1]],
-        ]
+        square_vertices(self.c, self.r, h)
     }
 
     #[inline]
@@ -888,7 +891,7 @@ impl<V: Lanes> World<V> {
                     if q.x1 < ab[0] || q.x0 > ab[2] || ab[1] > q.y0.max(q.y1) {
                         continue;
                     }
-                    if above_top_edge(&poly, q) {
+                    if above_edge_bits(q.top_normal, edge_offset(q), &poly.v) != 0 {
                         continue;
                     }
                     let qp = Poly4 {
