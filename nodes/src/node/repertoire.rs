@@ -35,7 +35,7 @@ use super::common::{
     names, wait_service, Failure, SimPool, StoreArchiveRequest, StoreArchiveResponse,
 };
 use super::engine;
-use super::store::{check_archive, valid_id, Store, StoredArchive, FORMAT};
+use super::store::{valid_id, Store, StoredArchive, FORMAT};
 
 /// The repertoire's state: the store and the transfer cache.
 pub struct Repertoire {
@@ -238,7 +238,8 @@ pub async fn get_gait(
     }
 }
 
-/// `store_archive`: validates and stores an archive (file first; nothing is lost on failure).
+/// `store_archive`: validates and stores an archive ([`Store::put`] refuses an unusable one; file
+/// first; nothing is lost on failure).
 pub async fn store_archive(
     state: &Mutex<Repertoire>,
     req: StoreArchiveRequest,
@@ -252,7 +253,6 @@ pub async fn store_archive(
         let episode_s = engine::check_duration(req.episode_s)?;
         let archive =
             GridArchive::from_json(&req.archive_json).map_err(|e| format!("archive_json: {e}"))?;
-        check_archive(&archive).map_err(|e| format!("archive_json: {e}"))?;
         let created_ns = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| i64::try_from(d.as_nanos()).unwrap_or(0))
