@@ -6,8 +6,8 @@
 //! transient-local only if they all are), with a deep history so a full-rate publisher is not
 //! dropped; a known latched topic (`/vsr/gait`, `/vsr/terrain`) gets a transient-local reader,
 //! so a late or restarted recorder still gets the last message, plus a volatile one for
-//! volatile publishers (each message is written once). A topic's channel is added to the bag with its first message, with one offered QoS
-//! profile per discovered publisher (reliability and durability from discovery; history and
+//! volatile publishers (each message is written once). A topic's channel is added to the bag
+//! with its first message, with one offered QoS profile per discovered publisher (reliability and durability from discovery; history and
 //! depth from the known list, else `unknown`/0 as rosbag2 writes for unknown history).
 //! Each sample's DDS sequence number is tracked per publisher: a gap is a dropped message and
 //! is counted in the summary.
@@ -139,14 +139,7 @@ pub fn duration_of(secs: f64) -> Result<Duration, String> {
 pub fn parse_args(argv: &[String]) -> Result<RecordArgs, String> {
     let (_, rest) = vsr_ros::RosArgs::parse(argv).map_err(|e| e.to_string())?;
     let args = RecordArgs::try_parse_from(std::iter::once("record".to_string()).chain(rest))
-        .map_err(|e| {
-            e.to_string()
-                .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("bad arguments")
-                .trim_start_matches("error: ")
-                .to_string()
-        })?;
+        .map_err(|e| crate::cli::error::clap_one_line(&e))?;
     if let Some(d) = args.duration {
         duration_of(d)?;
     }
