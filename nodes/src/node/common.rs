@@ -485,6 +485,53 @@ where
     }
 }
 
+/// The subscriptions of a node that follows the terrain reports on [`names::TERRAIN`]: the
+/// launcher publishes its report latched, once, so a transient-local reader gets it however late
+/// the node starts (or restarts); `vsr call report-terrain` and ROS tools publish volatile, which
+/// DDS matches only with a volatile reader. So two readers, and each report is taken once.
+pub struct TerrainReports {
+    latched: ros2_client::Subscription<vsr_msgs::TerrainReport>,
+    volatile: ros2_client::Subscription<vsr_msgs::TerrainReport>,
+}
+
+impl TerrainReports {
+    /// Subscribes `rn` to the terrain reports.
+    pub fn subscribe(rn: &mut vsr_ros::RosNode) -> anyhow::Result<TerrainReports> {
+        let sub = |rn: &mut vsr_ros::RosNode, q: &ros2_client::QosProfile| {
+            rn.subscription::<vsr_msgs::TerrainReport>(
+                names::TERRAIN,
+                "vsr_msgs",
+                "TerrainReport",
+                q,
+            )
+        };
+        Ok(TerrainReports {
+            latched: sub(rn, &qos::latched())?,
+            volatile: sub(rn, &qos::ros_default())?,
+        })
+    }
+
+    /// Every report once, in arrival order: the readers of one topic see each other's samples
+    /// (one cache per topic), so a report is dropped when its publisher and sequence number have
+    /// been seen.
+    pub fn stream(
+        &self,
+    ) -> impl futures::Stream<Item = Result<vsr_msgs::TerrainReport, String>> + '_ {
+        use futures::StreamExt;
+        let mut seen = std::collections::HashSet::new();
+        futures::stream::select(self.latched.async_stream(), self.volatile.async_stream())
+            .filter_map(move |item| {
+                let out = match item {
+                    Ok((r, info)) => seen
+                        .insert((info.publisher_gid(), info.sequence_number()))
+                        .then_some(Ok(r)),
+                    Err(e) => Some(Err(format!("{e}"))),
+                };
+                std::future::ready(out)
+            })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

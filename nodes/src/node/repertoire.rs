@@ -27,7 +27,7 @@ use sim_core::GeneMapping;
 use tokio::sync::Mutex;
 use vsr_msgs::{
     Elite, Gait, GetArchiveRequest, GetArchiveResponse, GetGaitRequest, GetGaitResponse,
-    ListArchivesRequest, ListArchivesResponse, OptimiseRequest, OptimiseResponse, TerrainReport,
+    ListArchivesRequest, ListArchivesResponse, OptimiseRequest, OptimiseResponse,
 };
 use vsr_ros::{log::RosLogger, qos, serve, shutdown, NodeSpec, RosNode, Shutdown};
 
@@ -386,12 +386,7 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
     )?;
     let gait_pub: Publisher<Gait> =
         rn.publisher(names::GAIT, "vsr_msgs", "Gait", &qos::latched())?;
-    let terrain_sub = rn.subscription::<TerrainReport>(
-        names::TERRAIN,
-        "vsr_msgs",
-        "TerrainReport",
-        &qos::ros_default(),
-    )?;
+    let terrain_sub = super::common::TerrainReports::subscribe(&mut rn)?;
     let optimise_client =
         rn.client::<OptimiseRequest, OptimiseResponse>(names::OPTIMISE, "vsr_msgs", "Optimise")?;
     let _spin = rn.spawn_spinner()?;
@@ -515,13 +510,13 @@ async fn repertoire_main(argv: Vec<String>) -> anyhow::Result<()> {
             stop.clone(),
         );
         tasks.push(tokio::spawn(async move {
-            let stream = terrain_sub.async_stream();
+            let stream = terrain_sub.stream();
             futures::pin_mut!(stream);
             loop {
                 let item = tokio::select! { _ = s.wait() => break, i = stream.next() => i };
                 let Some(item) = item else { break };
                 let report = match item {
-                    Ok((r, _)) => r,
+                    Ok(r) => r,
                     Err(e) => {
                         lg.warn(format!("undecodable message on {}: {e}", names::TERRAIN));
                         continue;

@@ -29,7 +29,7 @@ use vsr_msgs::{
     std_msgs::{ColorRGBA, Header},
     visualization_msgs::{Marker, MarkerArray},
     EvaluateRequest, EvaluateResponse, Gait, RobotState, RunGaitRequest, RunGaitResponse,
-    TerrainReport, VoxelState,
+    VoxelState,
 };
 use vsr_ros::{clock::ClockPublisher, qos, serve, shutdown, NodeSpec, RosNode, Shutdown};
 
@@ -137,12 +137,7 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
         None
     };
     let gait_sub = rn.subscription::<Gait>(names::GAIT, "vsr_msgs", "Gait", &qos::latched())?;
-    let terrain_sub = rn.subscription::<TerrainReport>(
-        names::TERRAIN,
-        "vsr_msgs",
-        "TerrainReport",
-        &qos::ros_default(),
-    )?;
+    let terrain_sub = super::common::TerrainReports::subscribe(&mut rn)?;
     let _spin = rn.spawn_spinner()?;
     let logger = Arc::clone(&rn.logger);
     logger.info(format!(
@@ -263,13 +258,13 @@ async fn sim_main(mut argv: Vec<String>) -> anyhow::Result<()> {
     let lg = Arc::clone(&logger);
     let s3 = stop.clone();
     let terrain_task = tokio::spawn(async move {
-        let stream = terrain_sub.async_stream();
+        let stream = terrain_sub.stream();
         futures::pin_mut!(stream);
         loop {
             let item = tokio::select! { _ = s3.wait() => break, i = stream.next() => i };
             let Some(item) = item else { break };
             match item {
-                Ok((r, _)) => match engine::parse_terrain(&r.terrain) {
+                Ok(r) => match engine::parse_terrain(&r.terrain) {
                     Ok(t) => {
                         let name = t.name().to_string();
                         if let Ok(mut c) = lv.lock() {

@@ -5,8 +5,8 @@
 //! `vsr_msgs` defines. Reader QoS follows the publishers (reliable only if they all are,
 //! transient-local only if they all are), with a deep history so a full-rate publisher is not
 //! dropped; a known latched topic (`/vsr/gait`, `/vsr/terrain`) gets a transient-local reader,
-//! so a late or restarted recorder still gets the last message, plus a volatile one for
-//! volatile publishers (each message is written once). A topic's channel is added to the bag
+//! so a late or restarted recorder still gets the last message, and `/vsr/terrain`, which
+//! volatile publishers use too, a volatile one beside it (each message is written once). A topic's channel is added to the bag
 //! with its first message, with one offered QoS profile per discovered publisher (reliability and durability from discovery; history and
 //! depth from the known list, else `unknown`/0 as rosbag2 writes for unknown history).
 //! Each sample's DDS sequence number is tracked per publisher: a gap is a dropped message and
@@ -514,11 +514,11 @@ pub async fn record(argv: Vec<String>) -> anyhow::Result<RecordSummary> {
             ros2_client::qos::Reliability::Reliable { .. }
         );
         let tl = k.qos.durability == ros2_client::qos::Durability::TransientLocal;
-        // Latched topics: the latched history, and volatile publishers too (see `subscribe`).
-        let readers: &[ReaderQos] = if tl {
+        // A latched topic with volatile publishers too: both readers (see `subscribe`).
+        let readers: &[ReaderQos] = if tl && k.also_volatile {
             &[(reliable, true), (reliable, false)]
         } else {
-            &[(reliable, false)]
+            &[(reliable, tl)]
         };
         rec.subscribe(
             Topic {

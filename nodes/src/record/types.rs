@@ -20,6 +20,9 @@ pub struct KnownTopic {
     pub ros_type: &'static str,
     /// The publishers' QoS.
     pub qos: QosProfile,
+    /// A latched topic that volatile publishers use too (`vsr call report-terrain`, ROS tools):
+    /// the recorder then reads it with a volatile reader beside the transient-local one.
+    pub also_volatile: bool,
 }
 
 /// Every topic the suite's nodes publish.
@@ -28,6 +31,7 @@ pub fn known_topics() -> Vec<KnownTopic> {
         topic,
         ros_type,
         qos,
+        also_volatile: false,
     };
     vec![
         t(
@@ -41,14 +45,18 @@ pub fn known_topics() -> Vec<KnownTopic> {
             qos::ros_default(),
         ),
         t("/clock", vsr_msgs::rosgraph_msgs::Clock::TYPE, qos::clock()),
+        // Latched by the repertoire, its only publisher.
         t("/vsr/gait", vsr_msgs::Gait::TYPE, qos::latched()),
         // Latched by the launcher (`launch::bootstrap`); `vsr call report-terrain` and ROS tools
         // may publish it volatile: the recorder reads both (see `recorder`).
-        t(
-            "/vsr/terrain",
-            vsr_msgs::TerrainReport::TYPE,
-            qos::latched(),
-        ),
+        KnownTopic {
+            also_volatile: true,
+            ..t(
+                "/vsr/terrain",
+                vsr_msgs::TerrainReport::TYPE,
+                qos::latched(),
+            )
+        },
         t(
             "/vsr/optimisation_progress",
             vsr_msgs::OptimisationProgress::TYPE,
