@@ -23,6 +23,10 @@ const SERVICE_WAIT: Duration = Duration::from_secs(90);
 /// running recorder has matched the writer (discovery on one host takes milliseconds).
 const EVENT_WRITER_GRACE: Duration = Duration::from_secs(1);
 
+/// Time allowed for one `list_archives` call, and how many are made before giving up.
+const LIST_TIMEOUT: Duration = Duration::from_secs(10);
+const LIST_ATTEMPTS: u32 = 3;
+
 /// The line that tells scripts the suite is up.
 pub const SERVING: &str = "serving";
 
@@ -46,13 +50,21 @@ async fn or_stop<T>(
     }
 }
 
+/// The launcher's node while the suite serves. Held until the suite stops: its latched terrain
+/// report reaches a late joiner (the recorder, a restarted sim node) only while its writer lives.
+pub struct Serving {
+    _terrain_pub: ros2_client::Publisher<TerrainReport>,
+    _spin: tokio::task::JoinHandle<()>,
+    _node: RosNode,
+}
+
 /// Bootstraps missing repertoires, then announces that the suite serves. Returns when serving (or
 /// on error, or when stopped).
 pub async fn bootstrap_and_serve(
     a: &LaunchArgs,
     sup: &Supervisor,
     stop: &Shutdown,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<Serving> {
     let spec = NodeSpec {
         namespace: "/vsr".into(),
         name: "launch".into(),
@@ -83,7 +95,7 @@ pub async fn bootstrap_and_serve(
         "TerrainReport",
         &qos::latched(),
     )?;
-    let _spin = rn.spawn_spinner()?;
+    let spin = rn.spawn_spinner()?;
 
     or_stop(stop, async {
         vsr_ros::client::wait_for_service(
@@ -98,13 +110,24 @@ pub async fn bootstrap_and_serve(
     })
     .await?;
     let stored = or_stop(stop, async {
-        let r = vsr_ros::client::call(
-            &list,
-            names::LIST_ARCHIVES,
-            ListArchivesRequest::default(),
-            Duration::from_secs(30),
-        )
-        .await?;
+        // Listing is idempotent, so a reply lost to discovery still racing is asked for again.
+        let mut attempt = 1;
+        let r = loop {
+            match vsr_ros::client::call(
+                &list,
+                names::LIST_ARCHIVES,
+                ListArchivesRequest::default(),
+                LIST_TIMEOUT,
+            )
+            .await
+            {
+                Err(e) if attempt < LIST_ATTEMPTS => {
+                    sup.say(&format!("list_archives: {e}; asking again"));
+                    attempt += 1;
+                }
+                r => break r?,
+            }
+        };
         anyhow::ensure!(r.ok, "list_archives: {}", r.message);
         Ok(r.archives)
     })
@@ -219,7 +242,11 @@ pub async fn bootstrap_and_serve(
          vsr_msgs/srv/GetGait \"{{terrain: spiky}}\"\n  (Ctrl-C stops every node and closes the bag)",
         names::GET_GAIT
     ));
-    Ok(())
+    Ok(Serving {
+        _terrain_pub: terrain_pub,
+        _spin: spin,
+        _node: rn,
+    })
 }
 
 #[cfg(test)]

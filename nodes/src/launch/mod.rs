@@ -239,7 +239,7 @@ pub fn run_launch(a: &LaunchArgs) -> anyhow::Result<()> {
     ));
     let served = rt.block_on(bootstrap::bootstrap_and_serve(a, &sup, &stop));
     match &served {
-        Ok(()) => {
+        Ok(_serving) => {
             let reason = rt.block_on(stopper).ok();
             sup.say(&format!("stopping ({reason:?})"));
         }
@@ -256,6 +256,8 @@ pub fn run_launch(a: &LaunchArgs) -> anyhow::Result<()> {
     if !a.no_record {
         sup.say(&format!("bag closed: {}", bag.display()));
     }
+    // The launcher's node (and its latched terrain report) lives until every child has stopped.
+    let served = served.map(drop);
     rt.shutdown_timeout(Duration::from_secs(2));
     served
 }
