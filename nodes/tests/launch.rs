@@ -26,6 +26,7 @@ fn launch_end_to_end() {
         "PASS /vsr/optimiser/optimise: our client's events of 2 calls",
         "PASS --duration closed the bag",
         "PASS rosbags reads the --duration bag",
+        "PASS SIGKILLed launcher: its",
         "0 failed",
     ] {
         assert!(stdout.contains(needle), "missing {needle}");

@@ -10,7 +10,8 @@
 # stopped and the bag was closed; read the bag with rosbags, with the service events of the calls
 # made (the test's three get_gait, the launcher's two bootstrap optimise). Then launch again on the
 # same store with --duration, recording: it bootstraps nothing, --duration ends it, and its bag was
-# closed cleanly (`vsr bag info` reads it, no recover needed) and reads in rosbags.
+# closed cleanly (`vsr bag info` reads it, no recover needed) and reads in rosbags. Last, a launch
+# SIGKILLed once it serves: its children stop by themselves.
 # Prints PASS/FAIL lines; exit status 0 only if all passed.
 set -euo pipefail
 if [[ "${VSR_IN_NETNS:-}" != 1 ]]; then
@@ -169,5 +170,33 @@ if [[ -n "$bag2" && -n "$summary2" ]] \
 else
   fail "--duration bag check:"; cat "$WORK/check2.out" 2>/dev/null || true
 fi
+# Third launch, SIGKILLed once it serves: it cannot stop its children, which run in their own
+# process groups; each notices its parent is gone (VSR_PARENT_PID) and stops by itself.
+mv "$WORK/launch.log" "$WORK/launch2.log"
+"${LAUNCH[@]}" --bootstrap-budget 0 --no-record --episode 3 --store "$WORK/store" \
+  >"$WORK/launch.log" 2>&1 &
+LPID=$!
+if wait_log "serving: the suite is up" 120; then
+  PIDS=$(sed -n 's/.*\[launch\] started [a-z_0-9]* (pid \([0-9]*\)).*/\1/p' "$WORK/launch.log")
+  kill -KILL "$LPID"; wait "$LPID" 2>/dev/null || true
+  LPID=""
+  t=0 alive="$PIDS"
+  while [[ -n "$alive" && $t -lt 30 ]]; do
+    sleep 0.5; t=$((t + 1)); still=""
+    for p in $alive; do
+      # A child that stopped is a zombie until reaped; count only processes still running.
+      st=$(ps -o stat= -p "$p" 2>/dev/null | tr -d ' ' || true)
+      [[ -n "$st" && "$st" != Z* ]] && still="$still $p"
+    done
+    alive="$still"
+  done
+  [[ -z "$alive" && $(echo "$PIDS" | wc -w) -ge 4 ]] \
+    && pass "SIGKILLed launcher: its $(echo "$PIDS" | wc -w) children stopped by themselves in $((t / 2)) s" \
+    || fail "SIGKILLed launcher: children still running:$alive (of $(echo "$PIDS" | tr '\n' ' '))"
+  for p in $alive; do kill -KILL "$p" 2>/dev/null || true; done
+else
+  fail "third launch did not reach serving"
+fi
+
 echo "$FAILS failed"
 [[ $FAILS == 0 ]]

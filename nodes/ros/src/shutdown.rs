@@ -15,7 +15,16 @@ pub enum StopReason {
     TimeLimit,
     /// Asked to stop from inside.
     Requested,
+    /// The process named by `VSR_PARENT_PID` is no longer this process's parent (a launcher that
+    /// was SIGKILLed cannot stop its children).
+    ParentGone,
 }
+
+/// The variable a supervisor sets to its own PID so that its children stop when it is gone.
+pub const PARENT_PID_VAR: &str = "VSR_PARENT_PID";
+
+/// How often a child checks that its supervisor still lives.
+const PARENT_POLL: Duration = Duration::from_millis(500);
 
 /// A cloneable "stop now" flag that tasks can await.
 #[derive(Clone)]
@@ -68,7 +77,33 @@ pub fn run_limit_from_env() -> Option<Duration> {
         .and_then(|s| Duration::try_from_secs_f64(s).ok())
 }
 
-/// Waits for SIGINT, SIGTERM, the time limit or `shutdown` and then triggers `shutdown`.
+/// `VSR_PARENT_PID`, if it names a process.
+fn supervisor_from_env() -> Option<u32> {
+    std::env::var(PARENT_PID_VAR)
+        .ok()
+        .and_then(|s| s.trim().parse::<u32>().ok())
+        .filter(|p| *p > 1)
+}
+
+/// Resolves once this process's parent is no longer `pid` (it died and the process was
+/// re-parented); never without a `pid`.
+async fn parent_gone(pid: Option<u32>) {
+    let Some(pid) = pid else {
+        return std::future::pending().await;
+    };
+    #[cfg(unix)]
+    loop {
+        if std::os::unix::process::parent_id() != pid {
+            return;
+        }
+        tokio::time::sleep(PARENT_POLL).await;
+    }
+    #[cfg(not(unix))]
+    std::future::pending().await
+}
+
+/// Waits for SIGINT, SIGTERM, the time limit, the end of the supervisor named by
+/// `VSR_PARENT_PID`, or `shutdown`, and then triggers `shutdown`.
 pub async fn wait_for_stop(shutdown: &Shutdown, limit: Option<Duration>) -> StopReason {
     let limit_fut = async {
         match limit {
@@ -97,6 +132,7 @@ pub async fn wait_for_stop(shutdown: &Shutdown, limit: Option<Duration>) -> Stop
         },
         _ = term => StopReason::Terminate,
         _ = limit_fut => StopReason::TimeLimit,
+        _ = parent_gone(supervisor_from_env()) => StopReason::ParentGone,
         _ = shutdown.wait() => StopReason::Requested,
     };
     shutdown.trigger();
@@ -118,5 +154,17 @@ mod tests {
         let s3 = s2.clone();
         tokio::spawn(async move { s3.trigger() });
         assert_eq!(wait_for_stop(&s2, None).await, StopReason::Requested);
+    }
+
+    #[tokio::test]
+    async fn a_parent_that_is_not_ours_counts_as_gone() {
+        let parent = std::os::unix::process::parent_id();
+        let watch = tokio::time::timeout(Duration::from_secs(5), parent_gone(Some(parent + 1)));
+        assert!(
+            watch.await.is_ok(),
+            "another PID than the parent's is gone at once"
+        );
+        let ours = tokio::time::timeout(Duration::from_millis(1200), parent_gone(Some(parent)));
+        assert!(ours.await.is_err(), "the live parent is not gone");
     }
 }

@@ -144,11 +144,17 @@ impl Supervisor {
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
         // Own process group: a Ctrl-C in the terminal reaches the launcher only, which then stops
-        // the children in order instead of all of them racing.
+        // the children in order instead of all of them racing. Being out of the launcher's group,
+        // a child would outlive a SIGKILLed launcher; `VSR_PARENT_PID` makes it stop by itself
+        // when its parent is gone (`vsr_ros::shutdown::wait_for_stop`).
         #[cfg(unix)]
         {
             use std::os::unix::process::CommandExt;
             cmd.process_group(0);
+            cmd.env(
+                vsr_ros::shutdown::PARENT_PID_VAR,
+                std::process::id().to_string(),
+            );
         }
         let mut child = cmd.spawn().map_err(|source| SuperviseError::Spawn {
             name: spec.name.clone(),
