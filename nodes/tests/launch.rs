@@ -24,6 +24,7 @@ fn launch_end_to_end() {
         "PASS rosbags reads the bag",
         "PASS /vsr/repertoire/get_gait: the server's events of 3 calls",
         "PASS /vsr/optimiser/optimise: our client's events of 2 calls",
+        "PASS /vsr/repertoire/get_gait: our client's events of 3 calls",
         "PASS --duration closed the bag",
         "PASS rosbags reads the --duration bag",
         "PASS SIGKILLed launcher: its",

@@ -122,12 +122,12 @@ for p in $PIDS; do kill -0 "$p" 2>/dev/null && alive="$alive $p"; done
 grep -q "bag closed" "$WORK/launch.log" && pass "bag closed" || fail "no 'bag closed' line"
 bag=$(ls -d "$WORK"/bags/*/ 2>/dev/null | head -n 1)
 summary=$(sed -n 's/^\[recorder\] \({.*"messages".*}\)$/\1/p' "$WORK/launch.log" | head -n 1)
-# The calls this run made: three get_gait from the test (`vsr call`: the server's side is
-# checked; a one-call client can exit before the recorder matched its own event writer, so its
-# side is only printed) and the launcher's two bootstrap optimise calls (both sides).
+# The calls this run made, both sides of each: three get_gait from the test (`vsr call`, which
+# waits for the recorder to match its event writer and to acknowledge its events) and the
+# launcher's two bootstrap optimise calls.
 EXPECT1='{"nonempty": ["/vsr/robot_state", "/clock", "/vsr/optimisation_progress"], "latched": true,
   "server_calls": {"/vsr/repertoire/get_gait": 3, "/vsr/optimiser/optimise": 2},
-  "client_calls": {"/vsr/optimiser/optimise": 2}, "info_calls": ["/vsr/repertoire/get_gait"]}'
+  "client_calls": {"/vsr/optimiser/optimise": 2, "/vsr/repertoire/get_gait": 3}}'
 if [[ -n "$bag" && -n "$summary" ]]; then
   if "$VSR_PYTHON" "$HERE/check_bag.py" "$bag" "$summary" "$EXPECT1" >"$WORK/check.out" 2>&1; then
     pass "rosbags reads the bag ($(grep -c ^PASS "$WORK/check.out") checks)"

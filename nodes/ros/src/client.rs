@@ -83,19 +83,25 @@ where
 /// match our event writer on its side.
 pub const EVENT_READER_GRACE: Duration = Duration::from_millis(500);
 
+/// How long [`wait_for_event_readers`] looks for a recorder on a graph that shows none.
+pub const RECORDER_DISCOVERY: Duration = Duration::from_millis(500);
+
 /// For a client that lives for one call (`vsr call`): waits at most `max` until a recorder reads
 /// this client's service events. A recorder (a participant reading some `…/_service_event`
 /// topic) subscribes to the client's new event topic only once it has discovered the client's
 /// event writer, and its reader takes our samples only once it has matched our writer in turn;
-/// a call made before that has its REQUEST_SENT and RESPONSE_RECEIVED go to nobody. With no
-/// recorder on the graph it returns at once.
+/// a call made before that has its REQUEST_SENT and RESPONSE_RECEIVED go to nobody. A recorder
+/// that discovery has not shown yet is waited for [`RECORDER_DISCOVERY`] (a client sees the
+/// server's endpoints before it has learnt the rest of the graph); then, with no recorder on the
+/// graph, it returns.
 pub async fn wait_for_event_readers(context: &Context, service: &str, max: Duration) {
     let Some(ev) = crate::introspection::get(service, crate::introspection::Role::Client) else {
         return;
     };
     let dp = context.domain_participant();
     let ours = format!("rt{}", crate::introspection::event_topic(service));
-    let deadline = tokio::time::Instant::now() + max;
+    let start = tokio::time::Instant::now();
+    let deadline = start + max;
     while tokio::time::Instant::now() < deadline {
         let readers = dp.discovered_readers();
         let recorder = readers.iter().any(|r| {
@@ -104,7 +110,11 @@ pub async fn wait_for_event_readers(context: &Context, service: &str, max: Durat
                 .ends_with(crate::introspection::EVENT_TOPIC_SUFFIX)
         });
         if !recorder {
-            return;
+            if start.elapsed() >= RECORDER_DISCOVERY {
+                return;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+            continue;
         }
         let wanted = readers
             .iter()

@@ -314,10 +314,9 @@ where
     vsr_ros::client::wait_for_event_readers(&rn.context, service, Duration::from_secs(2)).await;
     let r = vsr_ros::client::call(&client, service, req, timeout).await;
     // the process ends right after the call: a recorder acknowledges its service events first
-    let _ = tokio::task::spawn_blocking(|| {
-        vsr_ros::introspection::flush_all(Duration::from_millis(500))
-    })
-    .await;
+    let _ =
+        tokio::task::spawn_blocking(|| vsr_ros::introspection::flush_all(Duration::from_secs(3)))
+            .await;
     Ok(r?)
 }
 
