@@ -180,10 +180,10 @@ pub async fn serve<Req, Resp, H, Fut>(
                             failure(format!("internal error while serving {name}: {e}"))
                         }
                     };
+                    reply_reader_known(&participant, &name, &id).await;
                     if let Some(i) = &intro {
                         i.response_sent(&id, &resp);
                     }
-                    reply_reader_known(&participant, &name, &id).await;
                     if let Err(e) = srv.async_send_response(id, resp).await {
                         lg.warn(format!("{name}: cannot send response: {e:?}"));
                     }
