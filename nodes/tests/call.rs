@@ -180,12 +180,19 @@ fn parameter_services() {
                 "GetParameters",
             )
             .expect("client");
-        tokio::time::timeout(Duration::from_secs(30), set.wait_for_service(&rn.node))
+        // The library's wait (ros2-client's match tracking, or the graph plus a grace): the
+        // match tracking alone can miss a match on a busy graph (seen once in CI: not matched
+        // within 30 s while sim_7 served).
+        let wait = Duration::from_secs(30);
+        let (ctx, node) = (&rn.context, &rn.node);
+        let name = "/vsr/sim_7/set_parameters";
+        vsr_ros::client::wait_for_service(&set, node, ctx, name, wait)
             .await
-            .expect("/vsr/sim_7/set_parameters: not matched within 30 s");
-        tokio::time::timeout(Duration::from_secs(30), get.wait_for_service(&rn.node))
+            .unwrap_or_else(|e| panic!("{name}: not matched: {e}"));
+        let name = "/vsr/sim_7/get_parameters";
+        vsr_ros::client::wait_for_service(&get, node, ctx, name, wait)
             .await
-            .expect("/vsr/sim_7/get_parameters: not matched within 30 s");
+            .unwrap_or_else(|e| panic!("{name}: not matched: {e}"));
         let set_to = |v: f64| SetParametersRequest {
             parameter: vec![raw::Parameter::from(Parameter {
                 name: "episode_s".into(),
@@ -242,9 +249,15 @@ fn parameter_services() {
                 vsr_ros::qos::services(),
             )
             .expect("Cyclone client");
-        tokio::time::timeout(Duration::from_secs(30), cyc.wait_for_service(&rn.node))
-            .await
-            .expect("Cyclone-style client not matched within 30 s");
+        vsr_ros::client::wait_for_service(
+            &cyc,
+            &rn.node,
+            &rn.context,
+            "/vsr/sim_7/get_parameters",
+            Duration::from_secs(30),
+        )
+        .await
+        .expect("Cyclone-style client not matched within 30 s");
         for _ in 0..3 {
             let req = GetParametersRequest {
                 names: vec!["episode_s".into()],
