@@ -7,13 +7,9 @@
 use std::collections::HashSet;
 use std::future::Future;
 use std::sync::Arc;
-use std::time::Duration;
 
 use futures::StreamExt;
-use ros2_client::{
-    dds::rustdds::{DomainParticipant, GUID},
-    Message, ReadError, RmwRequestId, Server, ServiceMapping,
-};
+use ros2_client::{dds::rustdds::DomainParticipant, Message, ReadError, Server, ServiceMapping};
 
 use crate::log::RosLogger;
 use crate::shutdown::Shutdown;
@@ -99,39 +95,6 @@ impl BadRequestLog {
     }
 }
 
-/// Longest wait for a client's reply reader before a response is sent anyway.
-const REPLY_READER_WAIT: Duration = Duration::from_secs(3);
-
-/// Waits until this participant has discovered the reply reader of the client that sent `id`.
-///
-/// A reply is volatile: sent before our reply writer has matched the client's reader, it is lost,
-/// and the client waits for its timeout. Discovery is asymmetric, so a request can arrive (our
-/// request reader matched the client's writer) before the client's reply reader is known here;
-/// rmw_fastrtps waits for the same reason. The client is identified by the participant prefix of
-/// the request's writer GUID (Enhanced mapping); when no discovered request writer has that GUID
-/// (the Cyclone and Basic mappings carry another id), nothing is waited for.
-async fn reply_reader_known(participant: &DomainParticipant, service: &str, id: &RmwRequestId) {
-    let writer = GUID::from(id.writer_gid);
-    let rq = format!("rq{service}Request");
-    let rr = format!("rr{service}Reply");
-    let client_known = participant.discovered_writers().iter().any(|w| {
-        w.writer_proxy.remote_writer_guid == writer && w.publication_topic_data.topic_name == rq
-    });
-    if !client_known {
-        return;
-    }
-    let reader_known = || {
-        participant.discovered_readers().iter().any(|r| {
-            r.reader_proxy.remote_reader_guid.prefix == writer.prefix
-                && r.subscription_topic_data.topic_name == rr
-        })
-    };
-    let deadline = tokio::time::Instant::now() + REPLY_READER_WAIT;
-    while !reader_known() && tokio::time::Instant::now() < deadline {
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-}
-
 /// Serves `server` until `shutdown`, answering each request with `handler`; a handler that
 /// panics is answered with `failure(reason)`.
 pub async fn serve<Req, Resp, H, Fut>(
@@ -171,7 +134,6 @@ pub async fn serve<Req, Resp, H, Fut>(
                 let srv = Arc::clone(&server);
                 let lg = Arc::clone(&logger);
                 let name = service.clone();
-                let participant = bad.participant.clone();
                 tokio::spawn(async move {
                     let resp = match tokio::spawn(fut).await {
                         Ok(r) => r,
@@ -180,7 +142,6 @@ pub async fn serve<Req, Resp, H, Fut>(
                             failure(format!("internal error while serving {name}: {e}"))
                         }
                     };
-                    reply_reader_known(&participant, &name, &id).await;
                     if let Some(i) = &intro {
                         i.response_sent(&id, &resp);
                     }

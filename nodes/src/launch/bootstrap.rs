@@ -110,7 +110,10 @@ pub async fn bootstrap_and_serve(
     })
     .await?;
     let stored = or_stop(stop, async {
-        // Listing is idempotent, so a reply lost to discovery still racing is asked for again.
+        // Listing is idempotent, so it is asked again after a timeout. A repertoire that stays
+        // silent is restarted once: rustdds 0.15.1 can deadlock a participant that creates
+        // endpoints while discovery is busy (fixed upstream in RustDDS PR #440, not released);
+        // the process lives on, its DDS traffic stops, and only a new process recovers.
         let mut attempt = 1;
         let r = loop {
             match vsr_ros::client::call(
@@ -121,8 +124,22 @@ pub async fn bootstrap_and_serve(
             )
             .await
             {
-                Err(e) if attempt < LIST_ATTEMPTS => {
-                    sup.say(&format!("list_archives: {e}; asking again"));
+                Err(e) if attempt < 2 * LIST_ATTEMPTS => {
+                    if attempt == LIST_ATTEMPTS && sup.kill("repertoire") {
+                        sup.say(&format!(
+                            "list_archives: {e}; the repertoire does not answer, restarting it"
+                        ));
+                        vsr_ros::client::wait_for_service(
+                            &list,
+                            &rn.node,
+                            &rn.context,
+                            names::LIST_ARCHIVES,
+                            SERVICE_WAIT,
+                        )
+                        .await?;
+                    } else {
+                        sup.say(&format!("list_archives: {e}; asking again"));
+                    }
                     attempt += 1;
                 }
                 r => break r?,

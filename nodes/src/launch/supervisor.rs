@@ -251,6 +251,15 @@ impl Supervisor {
             .collect()
     }
 
+    /// SIGKILLs the running child `name`, which is then reported and restarted like any crash;
+    /// for a child that is alive but no longer answers. False if no such child runs.
+    pub fn kill(&self, name: &str) -> bool {
+        self.slots.iter().filter(|s| s.spec.name == name).any(|s| {
+            let mut g = s.child.lock().unwrap_or_else(|e| e.into_inner());
+            g.as_mut().is_some_and(|c| c.kill().is_ok())
+        })
+    }
+
     /// Stops every child: SIGTERM to all (in the given order, the last ones last), wait up to
     /// `grace` for them to exit, then SIGKILL the rest. Returns crash and restart counts.
     pub fn stop(&self, grace: Duration) -> Vec<ChildReport> {
