@@ -97,7 +97,7 @@ pub async fn bootstrap_and_serve(
     )?;
     let spin = rn.spawn_spinner()?;
 
-    or_stop(stop, async {
+    let wait_for_list = || {
         vsr_ros::client::wait_for_service(
             &list,
             &rn.node,
@@ -105,10 +105,8 @@ pub async fn bootstrap_and_serve(
             names::LIST_ARCHIVES,
             SERVICE_WAIT,
         )
-        .await?;
-        Ok(())
-    })
-    .await?;
+    };
+    or_stop(stop, async { Ok(wait_for_list().await?) }).await?;
     let stored = or_stop(stop, async {
         // Listing is idempotent, so it is asked again after a timeout. A repertoire that stays
         // silent is restarted once: rustdds 0.15.1 can deadlock a participant that creates
@@ -129,14 +127,7 @@ pub async fn bootstrap_and_serve(
                         sup.say(&format!(
                             "list_archives: {e}; the repertoire does not answer, restarting it"
                         ));
-                        vsr_ros::client::wait_for_service(
-                            &list,
-                            &rn.node,
-                            &rn.context,
-                            names::LIST_ARCHIVES,
-                            SERVICE_WAIT,
-                        )
-                        .await?;
+                        wait_for_list().await?;
                     } else {
                         sup.say(&format!("list_archives: {e}; asking again"));
                     }
